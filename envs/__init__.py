@@ -1,0 +1,22 @@
+"""Gymnasium environments of maximum-height jumping.
+
+Importing this package registers:
+
+* ``RodJump-v0``: a rod thrown up by a bounded ground torque (exact optimum in ``optimal.rod``).
+* ``Jump-v0``: the four-segment, eight-muscle jumper of Pandy et al. (1990).
+
+``gymnasium.make("envs:RodJump-v0")`` imports the package itself.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+__all__ = ["register_envs"]
+
+
+def register_envs() -> None:
+    """Register the environments with gymnasium (idempotent)."""
+    if "RodJump-v0" not in registry:
+        register(id="RodJump-v0", entry_point="envs.rod.env:RodJumpEnv")
+
+
+register_envs()

@@ -1,0 +1,234 @@
+"""RodJump-v0: a rod thrown upward by a bounded ground torque, whose optimum is known exactly."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from envs._common import check_action, check_dt_multiple, check_options
+from envs.rod.params import GRAVITY, RodParameters
+from envs.rod.sim import RodSimulator
+
+# Human-scale defaults: a 75 kg, 1.8 m "body" whose torque generator can produce three times the
+# gravitational moment of the horizontal rod (tau_max = 3.02), the case of Zajac 1993 Fig. 7
+# where lying down before pushing is optimal.  From lying flat it rises ~0.3 m above standing.
+DEFAULT_MASS_KG = 75.0
+DEFAULT_LENGTH_M = 1.8
+DEFAULT_MAX_TORQUE_NM = 2000.0
+DEFAULT_CONTROL_DT_S = 0.01
+# Chosen by the convergence study in tests/test_rod.py: apex error < 0.03 % of the exact value,
+# and halving the step changes the apex by < 0.02 %.
+DEFAULT_PHYSICS_DT_S = 2.5e-4
+DEFAULT_TIME_LIMIT_S = 3.0
+
+_OBS_HIGH = np.array([4 * math.pi, 100.0, 20.0, 50.0, 1.0], dtype=np.float32)
+_OBS_LOW = np.array([-4 * math.pi, -100.0, -20.0, -50.0, 0.0], dtype=np.float32)
+
+
+class RodJumpEnv(gym.Env):
+    """## Description
+
+    A uniform rigid rod (mass ``m``, length ``L``) whose lower end touches the ground is pushed
+    up by a torque generator between the ground and the rod (extensor only,
+    ``0 <= T <= max_torque``).  While the vertical ground reaction is positive the end is pinned
+    (no slip); when it would turn negative the rod leaves the ground and flies ballistically with
+    no torque.  The task is to throw the rod's centre of mass as high as possible: the "baton"
+    of Levine et al. (1983) and Zajac (1993, Fig. 7), whose optimal feedback control is known
+    in closed form (``optimal.rod``).  Physics: pymunk (``envs.rod.sim``).
+
+    ## Action Space
+
+    ``Box(0, 1, (1,), float32)``: the torque as a fraction of ``max_torque``.  Values outside
+    [0, 1] are clipped; NaN/inf or a wrong shape raise ``ValueError``.  The torque acts only
+    while the rod touches the ground.
+
+    ## Observation Space
+
+    ``Box(float32, (5,))``, values clipped to the bounds:
+
+    | idx | observation                          | unit  | bounds        |
+    |-----|--------------------------------------|-------|---------------|
+    | 0   | rod angle from the horizontal         | rad   | [-4 pi, 4 pi] |
+    | 1   | angular velocity                      | rad/s | [-100, 100]   |
+    | 2   | centre-of-mass height                 | m     | [-20, 20]     |
+    | 3   | centre-of-mass vertical velocity      | m/s   | [-50, 50]     |
+    | 4   | ground contact (1 pinned, 0 flight)   | -     | {0, 1}        |
+
+    ## Rewards
+
+    Height.  With ``H = y_com + max(v_y, 0)^2 / (2 g)`` (the apex the COM would reach if it
+    flew now), the undiscounted return of an episode is ``H(end) - H(start)`` in metres: at the
+    apex, the rise of the COM apex above the starting value of H.  ``reward_mode="dense"``
+    (default) pays the per-step increase of H; ``"sparse"`` pays it all at the last step.
+
+    ## Starting State
+
+    Pinned, at ``options["angle"]`` (rad from the horizontal, default 0: lying flat; range
+    [0, pi/2]) with ``options["angular_velocity"]`` (rad/s, default 0).  No randomness unless
+    the caller draws the options.
+
+    ## Episode End
+
+    Terminated at the apex of the flight (the first step whose COM vertical velocity is <= 0
+    after lift-off).  Truncated at ``time_limit`` s of simulated time (3 s by default).
+
+    ## Info
+
+    Every step: ``"phase"`` ("ground" or "flight"), ``"time"`` (s), ``"grf"`` (N, [Fx, Fy],
+    mean over the control step), ``"height_function"`` (m, H).  At the end also
+    ``"apex_height"`` (m, absolute COM height at the apex), ``"lift_off_time"`` (s) and
+    ``"lift_off_angle"`` (rad) (None if the rod never left the ground).
+
+    ## Arguments
+
+    | keyword       | default | unit | meaning                                   |
+    |---------------|---------|------|-------------------------------------------|
+    | mass          | 75.0    | kg   | rod mass                                  |
+    | length        | 1.8     | m    | rod length                                |
+    | max_torque    | 2000.0  | N m  | largest torque (3.02 m g L / 2)           |
+    | control_dt    | 0.01    | s    | control step, ``env.unwrapped.dt``        |
+    | physics_dt    | 2.5e-4  | s    | pymunk step; control_dt must be a multiple|
+    | time_limit    | 3.0     | s    | truncation time                           |
+    | reward_mode   | "dense" | -    | "dense" or "sparse"                       |
+    | render_mode   | None    | -    | None, "rgb_array" or "human" (pygame)     |
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
+
+    def __init__(
+        self,
+        mass: float = DEFAULT_MASS_KG,
+        length: float = DEFAULT_LENGTH_M,
+        max_torque: float = DEFAULT_MAX_TORQUE_NM,
+        control_dt: float = DEFAULT_CONTROL_DT_S,
+        physics_dt: float = DEFAULT_PHYSICS_DT_S,
+        time_limit: float = DEFAULT_TIME_LIMIT_S,
+        reward_mode: str = "dense",
+        render_mode: str | None = None,
+    ) -> None:
+        if reward_mode not in ("dense", "sparse"):
+            raise ValueError(f"reward_mode must be 'dense' or 'sparse', got {reward_mode!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}")
+        self.params = RodParameters(float(mass), float(length), float(max_torque), GRAVITY)
+        self.n_substeps = check_dt_multiple(control_dt, physics_dt)
+        self.dt = float(control_dt)
+        self.physics_dt = float(physics_dt)
+        self.time_limit = float(time_limit)
+        self.reward_mode = reward_mode
+        self.render_mode = render_mode
+        self.action_space = spaces.Box(0.0, 1.0, (1,), dtype=np.float32)
+        self.observation_space = spaces.Box(_OBS_LOW, _OBS_HIGH, dtype=np.float32)
+        self.sim = RodSimulator(self.params, self.physics_dt)
+        self._renderer = None
+        self._h_start = 0.0
+        self._h_prev = 0.0
+        self._last_torque = 0.0
+        self._done = True
+
+    # ------------------------------------------------------------------ gym API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        opts = check_options(options, {"angle": 0.0, "angular_velocity": 0.0})
+        angle, omega = float(opts["angle"]), float(opts["angular_velocity"])
+        if not (math.isfinite(angle) and 0.0 <= angle <= math.pi / 2):
+            raise ValueError(f"options['angle'] must lie in [0, pi/2] rad, got {angle!r}")
+        if not math.isfinite(omega):
+            raise ValueError(f"options['angular_velocity'] must be finite, got {omega!r}")
+        self.sim.reset(angle, omega)
+        self._h_start = self._h_prev = self._height()
+        self._last_torque = 0.0
+        self._done = False
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), self._info(0.0, 0.0)
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._done:
+            raise RuntimeError("step() called on a finished episode; call reset() first")
+        a = check_action(action, self.action_space.shape)
+        torque = float(np.clip(a[0], 0.0, 1.0)) * self.params.max_torque
+        sim = self.sim
+        fx_sum = fy_sum = 0.0
+        terminated = False
+        for _ in range(self.n_substeps):
+            fx, fy = sim.step(torque)
+            fx_sum += fx
+            fy_sum += fy
+            if not sim.on_ground and sim.body.velocity.y <= 0.0:
+                terminated = True  # apex passed: H stays at its flight value
+                break
+        self._last_torque = torque if sim.on_ground else 0.0
+        h = self._height()
+        truncated = (not terminated) and sim.time >= self.time_limit - 1e-12
+        done = terminated or truncated
+        if self.reward_mode == "dense":
+            reward = h - self._h_prev
+        else:
+            reward = h - self._h_start if done else 0.0
+        self._h_prev = h
+        self._done = done
+        info = self._info(fx_sum / self.n_substeps, fy_sum / self.n_substeps)
+        if done:
+            info["apex_height"] = h if not sim.on_ground else None
+            info["lift_off_time"] = sim.lift_off_time
+            info["lift_off_angle"] = sim.lift_off_angle
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), float(reward), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode")
+            return None
+        if self._renderer is None:
+            from envs.rod.render import RodRenderer
+
+            self._renderer = RodRenderer(
+                self.params, human=self.render_mode == "human", fps=self.metadata["render_fps"]
+            )
+        frame = self._renderer.draw(
+            self.sim.state(), self._last_torque, self.sim.on_ground, self._height()
+        )
+        return None if self.render_mode == "human" else frame
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ helpers
+    def _height(self) -> float:
+        if not self.sim.on_ground and self.sim.flight_height is not None:
+            return self.sim.flight_height
+        return self.sim.height_function()
+
+    def _obs(self) -> np.ndarray:
+        s = self.sim.state()
+        obs = np.array(
+            [s.theta, s.theta_dot, s.y, s.vy, 1.0 if self.sim.on_ground else 0.0], dtype=np.float32
+        )
+        return np.clip(obs, _OBS_LOW, _OBS_HIGH)
+
+    def _info(self, fx: float, fy: float) -> dict[str, Any]:
+        return {
+            "phase": "ground" if self.sim.on_ground else "flight",
+            "time": self.sim.time,
+            "grf": np.array([fx, fy]),
+            "height_function": self._height(),
+        }
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state

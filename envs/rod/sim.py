@@ -1,0 +1,152 @@
+"""pymunk simulation of the torque-driven rod jump (no gymnasium here).
+
+The rod's lower end is pinned to the ground by a :class:`pymunk.PivotJoint` with
+``error_bias = 0`` while the vertical ground reaction is positive (a contact shape pins it
+1-3 % wrong, ``shared/MODEL.md`` section 5).  A :class:`pymunk.RotaryLimitJoint` keeps the rod
+between the horizontal (lying on the ground) and the other horizontal.  The ground reaction is
+taken from the rod's momentum change over each step, ``F = m dv/dt - m g``, because
+``Constraint.impulse`` is an unsigned magnitude.  A step whose reaction comes out negative is
+undone and taken again with the pin and the stop removed: the rod has left the ground.
+
+In flight pymunk's semi-implicit Euler lowers the centre of mass by ``g dt^2 / 2`` per step
+(it uses the end-of-step velocity for the whole step); the flight positions are corrected by
+that amount so the ballistic flight, and hence H, is exact.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import pymunk
+
+from envs.rod.params import GRAVITY, RodParameters
+
+# Solver settings in SI units (pymunk's defaults are for games measured in pixels).
+SOLVER_ITERATIONS = 30  # exact for one body and two constraints; cheap
+# pymunk corrects a fraction 1 - error_bias**dt of a joint's positional error per step through
+# pseudo-velocities that add no energy; error_bias = 0 removes all of it at every step, so the
+# pin does not drift (with max_bias = 0 the pinned end drifted ~3 mm per jump at dt = 1 ms).
+PIN_ERROR_BIAS = 0.0
+# The stop is unilateral and pymunk deactivates it when the angle is exactly at the limit, so a
+# full correction (0) makes a resting rod chatter (fall one step, caught the next).  Keeping 0.18 %
+# of the penetration after 1 s (pymunk's default rate) keeps it engaged while it rests.
+STOP_ERROR_BIAS = 0.9**60
+
+
+@dataclass
+class RodState:
+    """Kinematic state of the rod (angle from the horizontal, COM position and velocity)."""
+
+    theta: float
+    theta_dot: float
+    x: float
+    y: float
+    vx: float
+    vy: float
+
+
+class RodSimulator:
+    """The rod on the ground, then in flight, advanced in fixed physics steps.
+
+    Args:
+        params: rod parameters (``optimal.rod.RodParameters``).
+        physics_dt: physics step in s.
+    """
+
+    def __init__(self, params: RodParameters, physics_dt: float) -> None:
+        if not (math.isfinite(physics_dt) and physics_dt > 0):
+            raise ValueError(f"physics_dt must be positive, got {physics_dt!r}")
+        self.params = params
+        self.physics_dt = float(physics_dt)
+        self.reset(0.0, 0.0)
+
+    # ------------------------------------------------------------------ set-up
+    def reset(self, theta: float, theta_dot: float) -> None:
+        """Rebuild the space with the rod pinned at angle ``theta`` moving at ``theta_dot``."""
+        p = self.params
+        space = pymunk.Space()
+        space.gravity = (0.0, -p.gravity)
+        space.iterations = SOLVER_ITERATIONS
+        space.damping = 1.0
+        space.collision_slop = 0.0
+        space.idle_speed_threshold = 0.0
+        space.sleep_time_threshold = math.inf
+        body = pymunk.Body(p.mass, p.mass * p.length**2 / 12.0)
+        half = p.length / 2
+        body.angle = theta
+        body.position = (half * math.cos(theta), half * math.sin(theta))
+        body.angular_velocity = theta_dot
+        body.velocity = (-half * math.sin(theta) * theta_dot, half * math.cos(theta) * theta_dot)
+        pin = pymunk.PivotJoint(space.static_body, body, (0.0, 0.0), (-half, 0.0))
+        pin.error_bias = PIN_ERROR_BIAS
+        pin.max_bias = math.inf
+        pin.collide_bodies = False
+        stop = pymunk.RotaryLimitJoint(space.static_body, body, 0.0, math.pi)
+        stop.error_bias = STOP_ERROR_BIAS
+        stop.max_bias = math.inf
+        space.add(body, pin, stop)
+        self.space, self.body, self.pin, self.stop = space, body, pin, stop
+        self.on_ground = True
+        self.time = 0.0
+        self.lift_off_time: float | None = None
+        self.lift_off_angle: float | None = None
+        self.last_grf = (0.0, 0.0)
+        self._last_fy = 0.0
+        self.flight_height: float | None = None  # H in flight (constant: the apex height)
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, torque: float) -> tuple[float, float]:
+        """Advance one physics step with the generator torque ``torque`` (N m) while pinned.
+
+        Returns:
+            The ground reaction (Fx, Fy) in N averaged over the step (zero in flight).
+        """
+        dt, body, p = self.physics_dt, self.body, self.params
+        if not self.on_ground:
+            self.space.step(dt)
+            body.position += (0.0, 0.5 * p.gravity * dt * dt)  # exact ballistic flight
+            self.time += dt
+            self.last_grf = (0.0, 0.0)
+            return self.last_grf
+        saved = (body.position, body.velocity, body.angle, body.angular_velocity)
+        v0 = body.velocity
+        body.torque = torque
+        self.space.step(dt)
+        v1 = body.velocity
+        fx = p.mass * (v1.x - v0.x) / dt
+        fy = p.mass * (v1.y - v0.y) / dt + p.mass * p.gravity
+        if fy < 0.0:
+            # The pin pulled the rod down: it has left the ground. Redo the step in flight.
+            body.position, body.velocity, body.angle, body.angular_velocity = saved
+            body.torque = 0.0
+            self.space.remove(self.pin, self.stop)
+            self.on_ground = False
+            # N of a step belongs to its midpoint; N = 0 lies between the last two midpoints.
+            frac = self._last_fy / (self._last_fy - fy) if self._last_fy > 0.0 else 0.0
+            self.lift_off_time = self.time - 0.5 * dt + frac * dt
+            self.lift_off_angle = body.angle + body.angular_velocity * (frac - 0.5) * dt
+            self.flight_height = self.height_function()
+            self.space.step(dt)
+            body.position += (0.0, 0.5 * p.gravity * dt * dt)
+            fx = fy = 0.0
+        body.torque = 0.0
+        self.time += dt
+        self._last_fy = fy
+        self.last_grf = (fx, fy)
+        return self.last_grf
+
+    # ------------------------------------------------------------------ queries
+    def state(self) -> RodState:
+        b = self.body
+        return RodState(
+            b.angle, b.angular_velocity, b.position.x, b.position.y, b.velocity.x, b.velocity.y
+        )
+
+    def height_function(self) -> float:
+        """H = y_com + max(v_y, 0)^2 / 2g in m: the apex the COM would reach in flight."""
+        y, vy = self.body.position.y, self.body.velocity.y
+        return y + max(vy, 0.0) ** 2 / (2 * self.params.gravity)
+
+
+__all__ = ["GRAVITY", "RodSimulator", "RodState"]
