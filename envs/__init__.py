@@ -17,6 +17,8 @@ def register_envs() -> None:
     """Register the environments with gymnasium (idempotent)."""
     if "RodJump-v0" not in registry:
         register(id="RodJump-v0", entry_point="envs.rod.env:RodJumpEnv")
+    if "Jump-v0" not in registry:
+        register(id="Jump-v0", entry_point="envs.jumper.env:JumpEnv")
 
 
 register_envs()

@@ -46,11 +46,15 @@ def main(argv: list[str] | None = None) -> int:
     env = RodJumpEnv(render_mode="rgb_array")
     policy = OptimalRodPolicy(env.params)
     p = env.params
-    print(f"RodJump-v0: m = {p.mass} kg, L = {p.length} m, T_max = {p.max_torque} N m "
-          f"(tau_max = {p.torque_ratio:.3f}), physics_dt = {env.physics_dt} s, "
-          f"control_dt = {env.dt} s; machine: {platform.machine()} {platform.processor()}")
-    print(f"{'start angle':>12} {'full torque':>12} {'optimal':>10} {'simulated':>10} "
-          f"{'error':>9} {'lift-off t':>10}")
+    print(
+        f"RodJump-v0: m = {p.mass} kg, L = {p.length} m, T_max = {p.max_torque} N m "
+        f"(tau_max = {p.torque_ratio:.3f}), physics_dt = {env.physics_dt} s, "
+        f"control_dt = {env.dt} s; machine: {platform.machine()} {platform.processor()}"
+    )
+    print(
+        f"{'start angle':>12} {'full torque':>12} {'optimal':>10} {'simulated':>10} "
+        f"{'error':>9} {'lift-off t':>10}"
+    )
     series = {}
     frames: list = []
     for angle in START_ANGLES_RAD:
@@ -60,8 +64,10 @@ def main(argv: list[str] | None = None) -> int:
         exact = optimal_apex_height(p, angle, 0.0)
         now = full_torque(p, angle, 0.0).apex_height
         sim = info["apex_height"]
-        print(f"{math.degrees(angle):10.1f} d {now:10.5f} m {exact:8.5f} m {sim:8.5f} m "
-              f"{(sim / exact - 1) * 100:+8.4f}% {info['lift_off_time']:9.4f} s")
+        print(
+            f"{math.degrees(angle):10.1f} d {now:10.5f} m {exact:8.5f} m {sim:8.5f} m "
+            f"{(sim / exact - 1) * 100:+8.4f}% {info['lift_off_time']:9.4f} s"
+        )
 
     import matplotlib
 
@@ -90,8 +96,9 @@ def main(argv: list[str] | None = None) -> int:
 
     import imageio.v2 as imageio
 
-    imageio.mimsave(args.out / "optimal_policy.gif", frames[::2], duration=2 * env.dt * 1000,
-                    loop=0)
+    imageio.mimsave(
+        args.out / "optimal_policy.gif", frames[::2], duration=2 * env.dt * 1000, loop=0
+    )
     print(f"wrote {args.out / 'optimal_policy.png'} and {args.out / 'optimal_policy.gif'}")
     env.close()
     return 0

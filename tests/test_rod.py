@@ -259,3 +259,16 @@ def test_bad_options_and_arguments_raise():
         RodJumpEnv(control_dt=0.01, physics_dt=3e-4)
     with pytest.raises(ValueError, match="reward_mode"):
         RodJumpEnv(reward_mode="shaped")
+
+
+def test_height_function_is_constant_in_flight():
+    env = RodJumpEnv()
+    env.reset()
+    sim = env.sim
+    while sim.on_ground:
+        sim.step(env.params.max_torque)
+    heights = []
+    while sim.body.velocity.y > 0:
+        heights.append(sim.height_function())
+        sim.step(0.0)
+    assert len(heights) > 100 and np.ptp(heights) < 1e-9

@@ -8,9 +8,9 @@ taken from the rod's momentum change over each step, ``F = m dv/dt - m g``, beca
 ``Constraint.impulse`` is an unsigned magnitude.  A step whose reaction comes out negative is
 undone and taken again with the pin and the stop removed: the rod has left the ground.
 
-In flight pymunk's semi-implicit Euler lowers the centre of mass by ``g dt^2 / 2`` per step
-(it uses the end-of-step velocity for the whole step); the flight positions are corrected by
-that amount so the ballistic flight, and hence H, is exact.
+In flight pymunk raises the centre of mass by ``g dt^2 / 2`` per step against the exact
+ballistic motion (it moves the position with the start-of-step velocity before updating the
+velocity); the flight positions are corrected by that amount so the flight, and H, are exact.
 """
 
 from __future__ import annotations
@@ -105,7 +105,7 @@ class RodSimulator:
         dt, body, p = self.physics_dt, self.body, self.params
         if not self.on_ground:
             self.space.step(dt)
-            body.position += (0.0, 0.5 * p.gravity * dt * dt)  # exact ballistic flight
+            body.position -= (0.0, 0.5 * p.gravity * dt * dt)  # exact ballistic flight
             self.time += dt
             self.last_grf = (0.0, 0.0)
             return self.last_grf
@@ -128,7 +128,7 @@ class RodSimulator:
             self.lift_off_angle = body.angle + body.angular_velocity * (frac - 0.5) * dt
             self.flight_height = self.height_function()
             self.space.step(dt)
-            body.position += (0.0, 0.5 * p.gravity * dt * dt)
+            body.position -= (0.0, 0.5 * p.gravity * dt * dt)
             fx = fy = 0.0
         body.torque = 0.0
         self.time += dt

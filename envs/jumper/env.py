@@ -1,0 +1,273 @@
+"""Jump-v0: the four-segment, eight-muscle squat jumper of Pandy, Zajac, Sim & Levine (1990)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from envs._common import check_action, check_dt_multiple, check_options
+from envs.jumper.body import GRAVITY
+from envs.jumper.muscle_params import MUSCLES
+from envs.jumper.sim import POSTURES_DEG, JumperSimulator, posture_angles
+
+DEFAULT_CONTROL_DT_S = 0.01
+# Chosen by the convergence study (scripts/jumper_convergence.py, tests/test_jumper.py): the
+# jump height at 0.5 ms is within 0.5 % of the height at 0.125 ms.
+DEFAULT_PHYSICS_DT_S = 5e-4
+TIME_LIMIT_S = 2.0
+ANGULAR_VELOCITY_SCALE = 10.0  # observation = rad/s / 10
+
+_N = len(MUSCLES)
+# phi (4) | phi_dot / 10 (4) | activation (8) | tendon force / F0 (8) | toe, heel contact (2) |
+# COM height above standing (1) | COM velocity (2)
+_LOW = np.concatenate([np.full(4, -2 * math.pi), np.full(4, -10.0), np.zeros(_N), np.zeros(_N),
+                       np.zeros(2), [-2.0], [-10.0, -10.0]]).astype(np.float32)  # fmt: skip
+_HIGH = np.concatenate([np.full(4, 3 * math.pi), np.full(4, 10.0), np.ones(_N), np.full(_N, 3.0),
+                        np.ones(2), [3.0], [10.0, 10.0]]).astype(np.float32)  # fmt: skip
+
+
+class JumpEnv(gym.Env):
+    """## Description
+
+    The planar musculoskeletal jumper of Pandy, Zajac, Sim & Levine (1990): foot, shank, thigh
+    and HAT (head-arms-trunk) joined by frictionless revolutes, both legs lumped into one,
+    driven by eight Hill-type musculotendon actuators (SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX;
+    ``envs.jumper``).  It starts in a static squat and must jump as high as it can.  pymunk does
+    the rigid-body dynamics: the toe is pinned while the vertical ground reaction is positive,
+    the heel is a unilateral rotary stop (foot flat), and the body flies once the reaction would
+    turn negative (``envs.jumper.sim``).
+
+    ## Action Space
+
+    ``Box(0, 1, (8,), float32)``: neural excitations in ``envs.jumper.MUSCLES`` order, held
+    for the control step.  Values outside [0, 1] are clipped; NaN/inf or a wrong shape raise
+    ``ValueError``.
+
+    ## Observation Space
+
+    ``Box(float32, (29,))``, values clipped to the bounds:
+
+    | idx   | observation                                           | unit / scaling | bounds      |
+    |-------|-------------------------------------------------------|----------------|-------------|
+    | 0-3   | segment directions phi (foot, shank, thigh, HAT)      | rad            | [-2pi, 3pi] |
+    | 4-7   | segment angular velocities                            | rad/s / 10     | [-10, 10]   |
+    | 8-15  | muscle activations                                    | -              | [0, 1]      |
+    | 16-23 | tendon forces / F0                                    | -              | [0, 3]      |
+    | 24    | toe on the ground                                     | 0/1            | [0, 1]      |
+    | 25    | heel on the ground (foot flat)                        | 0/1            | [0, 1]      |
+    | 26    | COM height above standing COM height                  | m              | [-2, 3]     |
+    | 27-28 | COM velocity (x, y)                                   | m/s            | [-10, 10]   |
+
+    ``phi`` is the direction of each segment's distal->proximal vector, counter-clockwise from
+    the forward horizontal (``envs.jumper.body``); Pandy's theta1 = pi - phi0.
+
+    ## Rewards
+
+    Height.  With ``H = y_com + max(v_y, 0)^2 / (2 g)``, the undiscounted return is
+    ``H(end) - H(start)`` in metres: at the apex, the rise of the COM from the squat to the
+    apex.  ``reward_mode="dense"`` (default) pays the per-step increase of H, ``"sparse"`` all
+    of it at the last step.  ``info["jump_height"]`` is Pandy's measure: apex COM height minus
+    the COM height standing upright with the feet flat.
+
+    ## Starting State
+
+    A static squat: muscle forces from the static optimization (min sum (F/F0)^2), activations
+    in isometric equilibrium and ``env.unwrapped.static_excitation`` (8,) the constant
+    excitations that hold it.  Postures (joint angles ankle/knee/hip, deg, 124/180/180 =
+    upright): ``"squat"`` (default) 94/90/85; ``"preferred"`` 97.5/105.3/106.6 and ``"deep"``
+    96.5/86.2/78.5 (Domire & Challis 2007).  ``reset(options={"posture": name})`` or
+    ``{"joint_angles_deg": (ankle, knee, hip)}``.  ``reset_noise_scale`` (deg, default 0) adds
+    uniform noise to the joint angles, drawn from the env's seeded generator.
+
+    ## Episode End
+
+    Terminated at the flight apex; when the jumper collapses (hip below 0.30 m or trunk past
+    horizontal while on the ground); or when the simulation fails (non-finite state, a joint
+    gap above 5 mm, or an angular velocity above 100 rad/s), with ``info["failure"]`` saying
+    why.  Truncated at 2 s of simulated time.
+
+    ## Info
+
+    Every step: ``"phase"`` ("flat", "heel_off", "flight"), ``"time"`` (s), ``"grf"`` (N,
+    [Fx, Fy], at the last physics step), ``"com"`` (m), ``"com_velocity"`` (m/s),
+    ``"muscle_force"`` (N, 8), ``"height_function"`` (m), ``"failure"`` (None or a reason).
+    At the end also ``"jump_height"`` (m), ``"apex_height"`` (m), ``"lift_off_time"`` (s).
+
+    ## Arguments
+
+    | keyword           | default  | unit | meaning                                    |
+    |-------------------|----------|------|--------------------------------------------|
+    | control_dt        | 0.01     | s    | control step, ``env.unwrapped.dt``         |
+    | physics_dt        | 5e-4     | s    | pymunk step; control_dt must be a multiple |
+    | posture           | "squat"  | -    | default start posture                      |
+    | reward_mode       | "dense"  | -    | "dense" or "sparse"                        |
+    | reset_noise_scale | 0.0      | deg  | uniform joint-angle noise at reset         |
+    | render_mode       | None     | -    | None, "rgb_array" or "human" (pygame)      |
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
+
+    def __init__(
+        self,
+        control_dt: float = DEFAULT_CONTROL_DT_S,
+        physics_dt: float = DEFAULT_PHYSICS_DT_S,
+        posture: str = "squat",
+        reward_mode: str = "dense",
+        reset_noise_scale: float = 0.0,
+        render_mode: str | None = None,
+    ) -> None:
+        if reward_mode not in ("dense", "sparse"):
+            raise ValueError(f"reward_mode must be 'dense' or 'sparse', got {reward_mode!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}")
+        if not (math.isfinite(reset_noise_scale) and reset_noise_scale >= 0):
+            raise ValueError(f"reset_noise_scale must be >= 0, got {reset_noise_scale!r}")
+        posture_angles(posture)  # validates the name
+        self.n_substeps = check_dt_multiple(control_dt, physics_dt)
+        self.dt = float(control_dt)
+        self.physics_dt = float(physics_dt)
+        self.posture = posture
+        self.reward_mode = reward_mode
+        self.reset_noise_scale = float(reset_noise_scale)
+        self.render_mode = render_mode
+        self.action_space = spaces.Box(0.0, 1.0, (_N,), dtype=np.float32)
+        self.observation_space = spaces.Box(_LOW, _HIGH, dtype=np.float32)
+        self.sim = JumperSimulator(self.physics_dt)
+        self.sim.record_log = False  # the env pickles by replaying its own action log
+        self._actions: list[np.ndarray] = []
+        self._reset_q = None
+        self._f0 = self.sim.muscles.params.F0_N
+        self.static_excitation = self.sim.static_excitation.copy()
+        self._renderer = None
+        self._done = True
+        self._u = self.static_excitation.copy()
+        self._h_start = self._h_prev = 0.0
+
+    # ------------------------------------------------------------------ gym API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        opts = check_options(options, {"posture": self.posture, "joint_angles_deg": None})
+        if opts["joint_angles_deg"] is not None:
+            q = posture_angles(opts["joint_angles_deg"])
+        else:
+            q = posture_angles(opts["posture"])
+        if self.reset_noise_scale > 0:
+            q = q + np.radians(self.np_random.uniform(-1, 1, 3) * self.reset_noise_scale)
+        self.static_excitation = self.sim.reset(q)
+        self._reset_q = q
+        self._actions = []
+        self._u = self.static_excitation.copy()
+        self._h_start = self._h_prev = self.sim.height_function()
+        self._done = False
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), self._info()
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._done:
+            raise RuntimeError("step() called on a finished episode; call reset() first")
+        u = np.clip(check_action(action, self.action_space.shape), 0.0, 1.0)
+        self._u = u
+        self._actions.append(u)
+        sim = self.sim
+        terminated = self._advance(u)
+        h = sim.height_function() if sim.failure is None else self._h_prev
+        truncated = (not terminated) and sim.time >= TIME_LIMIT_S - 1e-9
+        done = terminated or truncated
+        if self.reward_mode == "dense":
+            reward = h - self._h_prev
+        else:
+            reward = h - self._h_start if done else 0.0
+        self._h_prev = h
+        self._done = done
+        info = self._info()
+        if done:
+            in_flight = not sim.on_ground and sim.failure is None
+            info["apex_height"] = h if in_flight else None
+            info["jump_height"] = h - sim.standing_com_height if in_flight else None
+            info["lift_off_time"] = sim.lift_off_time
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), float(reward), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode")
+            return None
+        if self._renderer is None:
+            from envs.jumper.render import JumperRenderer
+
+            self._renderer = JumperRenderer(human=self.render_mode == "human",
+                                            fps=self.metadata["render_fps"])  # fmt: skip
+        frame = self._renderer.draw(self.sim)
+        return None if self.render_mode == "human" else frame
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ helpers
+    def _obs(self) -> np.ndarray:
+        s = self.sim
+        obs = np.concatenate([
+            s.phi, s.phi_dot / ANGULAR_VELOCITY_SCALE, s.muscles.state[0],
+            s.muscles.tendon_force / self._f0,
+            [1.0 if s.on_ground else 0.0, 1.0 if s.phase == "flat" else 0.0],
+            [s.com[1] - s.standing_com_height], s.com_velocity,
+        ])  # fmt: skip
+        obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+        return np.clip(obs, _LOW, _HIGH).astype(np.float32)
+
+    def _info(self) -> dict[str, Any]:
+        s = self.sim
+        return {
+            "phase": s.phase,
+            "time": s.time,
+            "grf": s.grf.copy(),
+            "com": s.com.copy(),
+            "com_velocity": s.com_velocity.copy(),
+            "muscle_force": s.muscles.tendon_force.copy(),
+            "height_function": s.height_function() if s.failure is None else self._h_prev,
+            "failure": s.failure,
+        }
+
+    def __getstate__(self) -> dict[str, Any]:
+        # pymunk does not pickle its solver's warm-start impulses, so a pickled Space would
+        # continue slightly differently: pickle the recipe (start posture + actions) instead.
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        del state["sim"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.sim = JumperSimulator(self.physics_dt)
+        self.sim.record_log = False
+        if self._reset_q is not None:
+            self.sim.reset(self._reset_q)
+            for u in self._actions:
+                self._advance(u)
+
+    def _advance(self, u: np.ndarray) -> bool:
+        """Run the physics steps of one control step; True if the episode has ended."""
+        sim = self.sim
+        for _ in range(self.n_substeps):
+            sim.step(u)
+            if sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed()):
+                break
+        sim.check_failure()
+        return sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed())
+
+
+__all__ = ["GRAVITY", "POSTURES_DEG", "JumpEnv"]

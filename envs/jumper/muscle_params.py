@@ -1,0 +1,146 @@
+"""Musculotendon parameters of the eight Pandy et al. (1990) actuators.
+
+Sources: Pandy, Zajac, Sim & Levine (1990), J. Biomech. 23:1185, Table 1 (alpha0, l0M, F0,
+lsT, eps0) and Appendix 2 (Vmax = 10 l0M/s, tau_rise 20 ms, tau_fall 200 ms, a_min 0.05,
+eccentric asymptote 1.4 F0, k_SE = (100 P + 10 F0)/l0M).  Order of the arrays: ``MUSCLES``.
+
+One leg or two: Table 1's F0 are single-leg sized (e.g. SOL 4235 N, VAS 5400 N against
+Delp et al. 1990's one-leg soleus 3549 N and vasti 4530 N), and the calibration targets of
+Fig. 4 (220, 173, 228 N m) are single-leg dynamometer peaks (Smidt 1973 knee extension), so
+these actuators are ONE leg.  The segment masses of Appendix 1 are whole-body (both legs
+lumped), so the skeleton must apply ``N_LEGS`` times the moments returned by this layer.
+
+Tendon slack lengths: Pandy tuned lsT "until realistic moment-angle curves were obtained"
+(Fig. 4 caption).  Because our paths (Delp 1990 data, geometry.py) differ from Pandy's
+(Brand 1982) the Table 1 lsT give other operating ranges; ``lsT_m`` holds our values,
+calibrated as described next to ``_LST_CAL_M`` (results in ``CALIBRATION_NOTE``);
+``lsT_table1_m`` keeps Table 1.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+MUSCLES = ("SOL", "GAS", "OPF", "TA", "VAS", "RF", "HAMS", "GMAX")
+N_LEGS = 2  # actuators are one leg; whole-body skeleton (App. 1) needs both (see above)
+
+
+def _arr(values: tuple[float, ...]) -> np.ndarray:
+    a = np.array(values, dtype=np.float64)
+    a.setflags(write=False)
+    return a
+
+
+#                       SOL     GAS     OPF     TA      VAS     RF      HAMS    GMAX
+_ALPHA0_DEG = (20.0, 12.0, 10.0, 5.0, 10.0, 14.0, 9.0, 0.0)  # Table 1
+_L0M_M = (0.034, 0.062, 0.036, 0.070, 0.090, 0.075, 0.106, 0.182)  # Table 1
+_F0_N = (4235.0, 2370.0, 3590.0, 1400.0, 5400.0, 930.0, 2350.0, 2650.0)  # Table 1
+_LST_TABLE_M = (0.360, 0.411, 0.405, 0.265, 0.206, 0.323, 0.390, 0.090)  # Table 1
+_EPS0 = (0.025, 0.039, 0.026, 0.027, 0.030, 0.026, 0.026, 0.053)  # Table 1 (strain at F0)
+# Calibrated lsT (m) for our (Delp 1990) paths: lsT = (l_MT(q_ref) - l0M cos alpha0)/(1 + eps0),
+# i.e. the fibre is at l0M under F0 at a reference posture q_ref (ankle, knee, hip deg):
+# SOL (85,180,180), GAS (90,180,180), OPF/TA (110,180,180), VAS (90,80,180),
+# RF (90,80,180), HAMS/GMAX (90,180,110).  Ratios to Table 1: SOL 0.80, GAS 0.99, OPF 0.77,
+# TA 0.84, VAS 0.76, RF 1.25, HAMS 0.98, GMAX 0.73.  Several exceed the +-15 % band: the Delp
+# paths are shorter than Pandy's Brand (1982) paths (e.g. our standing soleus l_MT is 0.297 m,
+# below Table 1's lsT 0.360 m, which would leave SOL slack at every posture), so Table 1's lsT
+# cannot be used with this geometry; Delp's own soleus lsT is 0.25 m (gait10dof18musc).
+_LST_CAL_M = (0.2861, 0.4073, 0.3116, 0.2237, 0.1565, 0.4027, 0.3832, 0.0661)
+
+CALIBRATION_NOTE = (
+    "Active isometric peaks (full activation, Fig. 4 protocol): ankle 240 N m at 101 deg, "
+    "knee 191 N m at 123 deg, hip 220 N m at 137 deg (targets 220/173/228)."
+)
+
+
+@dataclass(frozen=True)
+class MuscleParameters:
+    """Parameters of the eight actuators (arrays of shape (8,), order ``MUSCLES``).
+
+    Attributes:
+        F0_N: peak isometric force (N), Table 1.
+        l0M_m: optimal fibre length (m), Table 1.
+        alpha0_rad: pennation at l0M (rad), Table 1.
+        lsT_m: tendon slack length used (m), calibrated (see module docstring).
+        lsT_table1_m: Table 1 tendon slack length (m), kept for reference.
+        eps0: tendon strain at F0, Table 1.
+        vmax_m_s: maximum shortening velocity 10 l0M/s, App. 2.
+        tau_rise_s, tau_fall_s, a_min: activation dynamics, App. 2 eq. (A2.14).
+        fv_eccentric_max: eccentric force asymptote / F0, App. 2 Fig. A1 (1.4).
+        fv_hill_a: Hill curvature a/F0 of the concentric hyperbola; not readable in Pandy,
+            0.25 from Zajac (1989, CRC Crit. Rev. Biomed. Eng. 17:359, the model Pandy cites).
+        fl_width: Gaussian active force-length width gamma, Thelen (2003, J. Biomech. Eng.
+            125:70, eq. 5: exp(-(l-1)^2/gamma), gamma = 0.45).
+        fpe_strain: passive fibre strain at which the PE reaches F0 (0.6, Thelen 2003).
+        fpe_k: passive exponential shape factor (4, Thelen 2003).
+        damping: normalized fibre damping beta (F0 per Vmax); Millard et al. (2012,
+            J. Biomech. Eng. 135:021005) use 0.1 in their damped equilibrium model; we take
+            0.01 so that Pandy's force-velocity curve is altered by < 1 % of F0 while the
+            implicit fibre equation stays uniquely solvable at any activation.
+        max_pennation_rad: largest pennation allowed, acos(0.1) = 84.3 deg (Millard 2012);
+            sets the minimum fibre length l0M sin(alpha0)/sin(max).
+        min_fibre_ratio: minimum fibre length / l0M for unpennated fibres (0.01; Millard
+            2012 uses the force-length curve's lower end, ours is a Gaussian with no end).
+    """
+
+    F0_N: np.ndarray = field(default_factory=lambda: _arr(_F0_N))
+    l0M_m: np.ndarray = field(default_factory=lambda: _arr(_L0M_M))
+    alpha0_rad: np.ndarray = field(
+        default_factory=lambda: _arr(tuple(map(math.radians, _ALPHA0_DEG)))
+    )
+    lsT_m: np.ndarray = field(default_factory=lambda: _arr(_LST_CAL_M))
+    lsT_table1_m: np.ndarray = field(default_factory=lambda: _arr(_LST_TABLE_M))
+    eps0: np.ndarray = field(default_factory=lambda: _arr(_EPS0))
+    vmax_m_s: np.ndarray = field(default_factory=lambda: _arr(tuple(10.0 * x for x in _L0M_M)))
+    tau_rise_s: float = 0.020
+    tau_fall_s: float = 0.200
+    a_min: float = 0.05
+    fv_eccentric_max: float = 1.4
+    fv_hill_a: float = 0.25
+    fl_width: float = 0.45
+    fpe_strain: float = 0.6
+    fpe_k: float = 4.0
+    damping: float = 0.01
+    max_pennation_rad: float = math.acos(0.1)
+    min_fibre_ratio: float = 0.01
+
+    def kernel_table(self) -> np.ndarray:
+        """Per-muscle constants packed for the numba kernel, shape (8, 10).
+
+        Columns: F0, l0M, h = l0M sin(alpha0) (constant fibre thickness, eq. A2.5), lsT,
+        k_T = F0/(eps0 lsT) (eq. A2.4), vmax, l_min (minimum fibre length), and the
+        reciprocals 1/l0M, 1/F0, 1/vmax (divisions are the kernel's slowest operations).
+        """
+        h = self.l0M_m * np.sin(self.alpha0_rad)
+        l_min = np.maximum(h / math.sin(self.max_pennation_rad), self.min_fibre_ratio * self.l0M_m)
+        kT = self.F0_N / (self.eps0 * self.lsT_m)
+        t = np.stack(
+            [
+                *(self.F0_N, self.l0M_m, h, self.lsT_m, kT, self.vmax_m_s, l_min),
+                *(1.0 / self.l0M_m, 1.0 / self.F0_N, 1.0 / self.vmax_m_s),
+            ],
+            axis=1,
+        )
+        return np.ascontiguousarray(t)
+
+    def kernel_scalars(self) -> np.ndarray:
+        """Global constants for the kernel (see ``muscles._SC_*`` indices)."""
+        return np.array(
+            [
+                self.tau_rise_s,
+                self.tau_fall_s,
+                self.a_min,
+                self.fv_eccentric_max,
+                self.fv_hill_a,
+                self.fl_width,
+                self.fpe_strain,
+                self.fpe_k,
+                self.damping,
+            ]
+        )
+
+
+PANDY_MUSCLES = MuscleParameters()

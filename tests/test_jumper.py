@@ -1,0 +1,284 @@
+"""Jump-v0 and its pymunk simulator: physics checks and the gym contract."""
+
+from __future__ import annotations
+
+import copy
+import math
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from scipy.integrate import solve_ivp
+from scipy.interpolate import interp1d
+
+import envs  # noqa: F401  (registers the environments)
+from envs.jumper.body import GRAVITY, PANDY_BODY
+from envs.jumper.env import JumpEnv
+from envs.jumper.sim import (
+    JumperSimulator,
+    SwitchSchedule,
+    posture_angles,
+    simulate,
+    standing_com_height,
+)
+
+# A fixed schedule that jumps: hip and knee extensors at once, plantarflexors 150 ms later.
+JUMP = SwitchSchedule(
+    {
+        "GMAX": [(0.0, 5.0)],
+        "HAMS": [(0.0, 5.0)],
+        "VAS": [(0.0, 5.0)],
+        "RF": [(0.0, 5.0)],
+        "SOL": [(0.15, 5.0)],
+        "OPF": [(0.15, 5.0)],
+        "GAS": [(0.15, 5.0)],
+    }
+)
+
+
+@pytest.fixture(scope="module")
+def jump():
+    return simulate(JUMP, physics_dt=5e-4)
+
+
+# ---------------------------------------------------------------- physics
+def test_the_schedule_jumps(jump):
+    assert jump.failure is None
+    assert jump.lift_off_time is not None and 0.2 < jump.lift_off_time < 0.6
+    assert jump.jump_height > 0.1
+
+
+def test_standing_com_height_is_the_weighted_segment_sum():
+    # Upright: every segment vertical above the flat foot.
+    m, c, ln = PANDY_BODY.mass_kg, PANDY_BODY.com_from_distal_m, PANDY_BODY.length_m
+    ankle_y = ln[0] * math.sin(PANDY_BODY.foot_flat_theta1_rad)
+    ys = [c[0] * math.sin(PANDY_BODY.foot_flat_theta1_rad), ankle_y + c[1],
+          ankle_y + ln[1] + c[2], ankle_y + ln[1] + ln[2] + c[3]]  # fmt: skip
+    assert standing_com_height() == pytest.approx(np.dot(m, ys) / sum(m), rel=1e-12)
+
+
+def test_impulse_momentum_over_the_stance(jump):
+    mass = sum(PANDY_BODY.mass_kg)
+    dt = np.diff(np.concatenate([[0.0], jump.time]))
+    stance = jump.time <= jump.lift_off_time + 1e-12
+    impulse = np.sum((jump.grf[stance, 1] - mass * GRAVITY) * dt[stance])
+    k = int(np.flatnonzero(stance)[-1])
+    assert impulse == pytest.approx(mass * jump.com_velocity[k, 1], rel=5e-3)
+
+
+def test_height_function_is_constant_in_flight(jump):
+    flight = jump.time > jump.lift_off_time + 1e-9
+    vy = np.maximum(jump.com_velocity[flight, 1], 0.0)
+    h = jump.com[flight, 1] + vy**2 / (2 * GRAVITY)
+    rising = jump.com_velocity[flight, 1] > 0
+    assert np.ptp(h[rising]) < 1e-9
+
+
+def test_joint_gaps_stay_below_01_mm():
+    sim = JumperSimulator(5e-4)
+    sim.reset(posture_angles("squat"))
+    worst = 0.0
+    for k in range(2000):
+        t = k * sim.physics_dt
+        sim.step(JUMP.excitation(t))
+        worst = max(worst, float(np.max(sim.joint_gaps())))
+        if sim.at_apex():
+            break
+    assert sim.lift_off_time is not None
+    assert worst < 1e-4
+
+
+def test_physics_dt_convergence_of_jump_height():
+    """The default step (0.5 ms) is within 0.5 % of a 4x smaller step."""
+    h = [simulate(JUMP, physics_dt=dt, record=False).jump_height for dt in (5e-4, 1.25e-4)]
+    assert abs(h[0] / h[1] - 1) < 5e-3
+
+
+@pytest.mark.parametrize("posture", ["squat", "preferred", "deep"])
+def test_static_excitation_holds_the_squat(posture):
+    sim = JumperSimulator(5e-4)
+    u = sim.reset(posture_angles(posture))
+    q0 = sim.joint_angles.copy()
+    for _ in range(600):  # 0.3 s
+        sim.step(u)
+    assert np.max(np.abs(np.degrees(sim.joint_angles - q0))) < 0.5
+    assert sim.phase == "flat"
+
+
+def _lagrange_rhs(phi_fixed_foot, moments_of_t, body=PANDY_BODY):
+    """Reduced-coordinate equations of shank, thigh, HAT on the fixed flat foot."""
+    m = np.asarray(body.mass_kg)
+    c = np.asarray(body.com_from_distal_m)
+    ln = np.asarray(body.length_m)
+    inertia = np.asarray(body.inertia_kgm2)
+    idx = [1, 2, 3]
+
+    def coeff(i, j):  # lever of segment j in the COM position of segment i
+        return ln[j] if j < i else (c[i] if j == i else 0.0)
+
+    def rhs(t, y):
+        phi = np.concatenate([[phi_fixed_foot], y[:3]])
+        w = np.concatenate([[0.0], y[3:]])
+        mm = np.zeros((3, 3))
+        rhs_v = np.zeros(3)
+        ma, mk, mh = moments_of_t(t)
+        tau = np.array([ma + mk, -mk - mh, mh])
+        for r, j in enumerate(idx):
+            for s_, k in enumerate(idx):
+                mm[r, s_] = sum(m[i] * coeff(i, j) * coeff(i, k) for i in range(4)) * math.cos(
+                    phi[j] - phi[k]
+                )
+            mm[r, r] += inertia[j]
+            cor = sum(
+                m[i] * coeff(i, j) * coeff(i, k) * math.sin(phi[j] - phi[k]) * w[k] ** 2
+                for i in range(4)
+                for k in idx
+            )
+            grav = GRAVITY * math.cos(phi[j]) * (m[j] * c[j] + ln[j] * m[j + 1 :].sum())
+            rhs_v[r] = tau[r] - cor - grav
+        acc = np.linalg.solve(mm, rhs_v)
+        return np.concatenate([y[3:], acc])
+
+    return rhs
+
+
+def test_pymunk_agrees_with_reduced_coordinate_model_until_heel_off():
+    sim = JumperSimulator(5e-4)
+    sim.reset(posture_angles("squat"))
+    times, phis, moments = [0.0], [sim.phi.copy()], []
+    from envs.jumper.muscle_params import N_LEGS
+
+    while sim.phase == "flat" and sim.time < 0.5:
+        sim.step(JUMP.excitation(sim.time))
+        moments.append(sim.muscles.moments * N_LEGS)
+        times.append(sim.time)
+        phis.append(sim.phi.copy())
+    times, phis = np.array(times), np.array(phis)
+    assert len(times) > 50
+    # Torque applied over step k is held: piecewise-constant interpolation at step starts.
+    m_of_t = interp1d(times[:-1], np.array(moments), axis=0, kind="previous",
+                      bounds_error=False, fill_value=(moments[0], moments[-1]))  # fmt: skip
+    rhs = _lagrange_rhs(phis[0, 0], m_of_t)
+    ode = solve_ivp(rhs, (0, times[-1]), np.concatenate([phis[0, 1:], np.zeros(3)]),
+                    t_eval=times, rtol=1e-9, atol=1e-11, max_step=5e-4)  # fmt: skip
+    err = np.degrees(np.abs(ode.y[:3].T - phis[:, 1:]))
+    assert np.max(err) < 0.5
+
+
+# ---------------------------------------------------------------- gym contract
+def test_check_env_passes_without_warnings():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(gym.make("Jump-v0").unwrapped)
+        check_env(gym.make("Jump-v0", render_mode="rgb_array").unwrapped,
+                  skip_render_check=False)  # fmt: skip
+    assert [str(w.message) for w in caught] == []
+
+
+def _run(env, actions, seed=0):
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        out.append(np.concatenate([obs, [r], info["grf"]]))
+        if term or trunc:
+            break
+    return np.concatenate(out)
+
+
+def test_same_seed_and_actions_are_bit_identical():
+    actions = np.random.default_rng(0).uniform(0, 1, (60, 8))
+    a = _run(JumpEnv(reset_noise_scale=2.0), actions, seed=5)
+    b = _run(JumpEnv(reset_noise_scale=2.0), actions, seed=5)
+    assert a.tobytes() == b.tobytes()
+
+
+def test_pickle_and_deepcopy_continue_identically():
+    env = JumpEnv()
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.full(8, 0.3))
+    clones = [pickle.loads(pickle.dumps(env)), copy.deepcopy(env)]
+    ref = np.array([env.step(np.full(8, 0.6))[0] for _ in range(5)])
+    for c in clones:
+        assert np.array_equal(np.array([c.step(np.full(8, 0.6))[0] for _ in range(5)]), ref)
+
+
+def test_return_is_rise_of_height_and_sparse_agrees():
+    totals = {}
+    for mode in ("dense", "sparse"):
+        env = JumpEnv(reward_mode=mode)
+        env.reset()
+        h0 = env.sim.height_function()
+        total, t = 0.0, 0.0
+        while True:
+            _, r, term, trunc, info = env.step(JUMP.excitation(t))
+            t += env.dt
+            total += r
+            if term or trunc:
+                break
+        assert info["phase"] == "flight" and info["failure"] is None
+        assert total == pytest.approx(info["apex_height"] - h0, abs=1e-12)
+        assert info["jump_height"] == pytest.approx(
+            info["apex_height"] - env.sim.standing_com_height
+        )
+        totals[mode] = total
+    assert totals["dense"] == pytest.approx(totals["sparse"], abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "pattern",
+    ["random", "zeros", "ones", "alternating"],
+)
+def test_random_and_extreme_excitations_run_clean(pattern):
+    env = JumpEnv()
+    rng = np.random.default_rng(1)
+    env.reset(seed=1)
+    for k in range(2500):
+        if pattern == "random":
+            a = rng.uniform(0, 1, 8)
+        elif pattern == "zeros":
+            a = np.zeros(8)
+        elif pattern == "ones":
+            a = np.ones(8)
+        else:
+            a = np.ones(8) * (k % 2)
+        obs, r, term, trunc, _info = env.step(a)
+        assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+        assert math.isfinite(r)
+        if term or trunc:
+            env.reset()
+
+
+def test_render_rgb_array():
+    env = JumpEnv(render_mode="rgb_array")
+    env.reset()
+    frame = env.render()
+    assert frame.shape == (480, 400, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    env.close()
+
+
+@pytest.mark.parametrize(
+    "action, message",
+    [(np.full(8, np.nan), "NaN"), (np.ones(7), "shape"), (np.ones((2, 8)), "shape")],
+)
+def test_bad_actions_raise(action, message):
+    env = JumpEnv()
+    env.reset()
+    with pytest.raises(ValueError, match=message):
+        env.step(action)
+
+
+def test_bad_arguments_and_options_raise():
+    with pytest.raises(ValueError, match="whole multiple"):
+        JumpEnv(control_dt=0.01, physics_dt=3e-4)
+    with pytest.raises(ValueError, match="unknown posture"):
+        JumpEnv(posture="crouch")
+    env = JumpEnv()
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"angles": (90, 90, 90)})
+    _obs, _ = env.reset(options={"joint_angles_deg": (100.0, 110.0, 100.0)})
+    assert np.degrees(env.sim.joint_angles) == pytest.approx([100.0, 110.0, 100.0], abs=1e-6)

@@ -1,0 +1,173 @@
+"""Tests of the muscle layer (envs.jumper muscles, geometry, static optimization)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from envs.jumper import PANDY_MUSCLES as P
+from envs.jumper import MuscleSet, isometric_moments, mt_geometry, static_optimization
+from envs.jumper.curves import (
+    force_length,
+    force_velocity,
+    fv_inverse,
+    moment_angle_table,
+    passive_force_length,
+)
+from envs.jumper.muscles import _MODE_ISOMETRIC, _residual
+
+A, E = P.fv_hill_a, P.fv_eccentric_max
+
+
+def test_curves_anchor_points():
+    assert force_length(1.0, P.fl_width)[0] == 1.0
+    assert force_velocity(0.0, A, E)[0] == 1.0
+    assert abs(force_velocity(-1.0, A, E)[0]) < 1e-15
+    assert abs(force_velocity(1e9, A, E)[0] - 1.4) < 1e-6
+    for x in np.linspace(0.0, 1.0, 11):
+        assert passive_force_length(x, P.fpe_strain, P.fpe_k) == (0.0, 0.0)
+    assert passive_force_length(1.6, P.fpe_strain, P.fpe_k)[0] == pytest.approx(1.0)
+
+
+def test_fv_inverse_roundtrip():
+    for v in np.linspace(-1.0, 20.0, 2001):
+        f = force_velocity(v, A, E)[0]
+        assert fv_inverse(f, A, E) == pytest.approx(v, abs=1e-9)
+
+
+def test_isometric_equilibrium_and_moment_arms():
+    ms = MuscleSet()
+    for ank in (80.0, 110.0, 150.0):
+        for knee in (60.0, 120.0, 180.0):
+            for hip in (60.0, 120.0, 180.0):
+                q = np.radians([ank, knee, hip])
+                ms.init_isometric(q, 1.0)
+                l_mt, R = mt_geometry(q)
+                for m in range(8):
+                    p = ms._ptab[m]
+                    # find l_M back from l_CE and check the isometric residual is zero
+                    g, lm = _equil_residual(l_mt[m], ms.state[1, m], p, ms._sc)
+                    # equilibrium, or the fibre held at its minimum length (slack tendon)
+                    assert abs(g) < 1e-6 * p[0] or lm <= p[6] * (1 + 1e-9)
+                J = np.empty((8, 3))
+                for j in range(3):
+                    e = np.zeros(3)
+                    e[j] = 1e-6
+                    J[:, j] = -(mt_geometry(q + e)[0] - mt_geometry(q - e)[0]) / 2e-6
+                np.testing.assert_allclose(R, J, atol=1e-8)
+
+
+def _equil_residual(lmt, lce, p, sc):
+    lo, hi = p[6], 2.0 * lmt
+    for _ in range(200):  # bisection on l_M for the given l_CE, then the isometric residual
+        mid = 0.5 * (lo + hi)
+        _, _, _, lc = _residual(mid, lmt, 0.0, 1.0, 0.0, _MODE_ISOMETRIC, p, sc)
+        lo, hi = (mid, hi) if lc < lce else (lo, mid)
+    lm = 0.5 * (lo + hi)
+    return _residual(lm, lmt, 0.0, 1.0, 0.0, _MODE_ISOMETRIC, p, sc)[0], lm
+
+
+def test_standing_moment_arms_realistic():
+    _, R = mt_geometry(np.radians([124.0, 180.0, 180.0]))
+    assert 0.04 < R[0, 0] < 0.06  # SOL, Achilles ~5 cm
+    assert 0.04 < R[4, 1] < 0.055  # VAS, knee extensor 4-5 cm
+    for knee in np.arange(60.0, 181.0, 5.0):
+        _, R = mt_geometry(np.radians([110.0, knee, 180.0]))
+        assert 0.02 < R[4, 1] < 0.055
+
+
+def _run(dt, T=0.2):
+    ms = MuscleSet()
+    q0 = np.radians([110.0, 100.0, 110.0])
+    ms.init_isometric(q0, 0.05)
+    n = round(T / dt)
+    forces = []
+    for i in range(n):
+        t = i * dt
+        w = 2 * np.pi * 3.0
+        q = q0 + 0.3 * np.sin(w * t) * np.array([1.0, 1.0, 1.0])
+        qd = 0.3 * w * np.cos(w * t) * np.ones(3)
+        # bang-bang: on at 0.0123 s, off at 0.1117 s (switches fall inside steps)
+        u_b = np.full(8, 1.0 if t >= 0.0123 and t < 0.1117 else 0.0)
+        u_a = u_b.copy()
+        ts = np.full(8, dt)
+        for s in (0.0123, 0.1117):
+            if t < s < t + dt:
+                u_a[:] = 1.0 - u_b
+                ts[:] = s - t
+        ms.step(u_b, u_a, ts, q, qd, dt)
+        if abs(((i + 1) * dt * 1000) % 10) < 1e-6 or abs(((i + 1) * dt * 1000) % 10 - 10) < 1e-6:
+            forces.append(ms.tendon_force.copy())
+    return np.array(forces)
+
+
+def test_step_convergence():
+    coarse = _run(1e-3)
+    fine = _run(5e-5)
+    scale = np.maximum(np.abs(fine).max(axis=0), 1.0)
+    err = np.abs(coarse - fine).max(axis=0) / scale
+    assert np.all(err < 0.01), err
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    a=st.floats(0.0, 1.0),
+    u=st.floats(0.0, 1.0),
+    q=st.lists(st.floats(-20.0, 20.0), min_size=3, max_size=3),
+    qd=st.lists(st.floats(-1e4, 1e4), min_size=3, max_size=3),
+    lce=st.floats(1e-6, 10.0),
+    dt=st.floats(1e-6, 0.05),
+)
+def test_no_nan_fuzz(a, u, q, qd, lce, dt):
+    ms = MuscleSet()
+    ms.state[0] = a
+    ms.state[1] = lce
+    m = ms.step(np.full(8, u), np.full(8, 1 - u), np.full(8, dt / 2), np.array(q), np.array(qd), dt)
+    assert np.all(np.isfinite(m)) and np.all(np.isfinite(ms.state))
+    assert np.all(ms.tendon_force >= 0.0)
+
+
+def test_nan_input_raises():
+    ms = MuscleSet()
+    with pytest.raises(ValueError):
+        ms.step(
+            np.ones(8),
+            np.ones(8),
+            np.full(8, 1e-3),
+            np.array([np.nan, 3.0, 3.0]),
+            np.zeros(3),
+            1e-3,
+        )
+
+
+def test_static_optimization_and_hold():
+    q = np.radians([100.0, 100.0, 100.0])
+    target = np.array([40.0, 60.0, 80.0])
+    res = static_optimization(q, target)
+    assert np.all(np.abs(res.moments - target) <= 1e-6)
+    assert np.all(res.forces >= 0.0)
+    ms = MuscleSet()
+    ms.init_isometric(q, res.activations)
+    f0 = ms.tendon_force.copy()
+    np.testing.assert_allclose(f0, res.forces, rtol=1e-6, atol=1e-3)
+    for _ in range(500):
+        ms.step(res.excitations, res.excitations, np.full(8, 1e-3), q, np.zeros(3), 1e-3)
+    np.testing.assert_allclose(ms.tendon_force, f0, rtol=1e-5, atol=1e-2)
+    with pytest.raises(ValueError):
+        static_optimization(q, np.array([1e4, 0.0, 0.0]))
+
+
+def test_calibrated_peaks():
+    for joint, target, (lo, hi) in (
+        ("ankle", 220.0, (80, 150)),
+        ("knee", 173.0, (60, 180)),
+        ("hip", 228.0, (60, 180)),
+    ):
+        ang, m = moment_angle_table(joint, n=36)
+        ext = np.where(m > 0, m, 0).sum(axis=1)
+        k = int(np.argmax(ext))
+        assert abs(ext[k] / target - 1.0) < 0.25, (joint, ext[k])
+        assert lo <= ang[k] <= hi, (joint, ang[k])
+    assert isometric_moments(124.0, 180.0, 180.0).shape == (8, 3)
