@@ -240,6 +240,7 @@ class JumperSimulator:
         physics_dt: physics step in s.
         body: segment parameters.
         muscle_params: musculotendon parameters.
+        initial_posture: the posture the simulator starts in (``reset`` changes it).
     """
 
     def __init__(
@@ -247,6 +248,7 @@ class JumperSimulator:
         physics_dt: float,
         body: BodyParameters = PANDY_BODY,
         muscle_params: MuscleParameters = PANDY_MUSCLES,
+        initial_posture: str | Sequence[float] = "squat",
     ) -> None:
         if not (math.isfinite(physics_dt) and physics_dt > 0):
             raise ValueError(f"physics_dt must be positive, got {physics_dt!r}")
@@ -260,7 +262,7 @@ class JumperSimulator:
         self._no_switch = np.full(N_MUSCLES, self.physics_dt)
         self._static_cache: dict[bytes, object] = {}
         self.record_log = True  # keep step inputs so that pickling can replay them
-        self.reset(posture_angles("squat"))
+        self.reset(posture_angles(initial_posture))
 
     # ------------------------------------------------------------ set-up
     def reset(self, joint_angles_rad: np.ndarray) -> np.ndarray:
@@ -566,19 +568,33 @@ class Trajectory:
     heel_off_time: float | None
     standing_com_height: float
     failure: str | None
+    max_ground_height: float = -math.inf  # highest H reached while on the ground (m)
 
 
-def _steps_with_switches(schedule: SwitchSchedule, t0: float, dt: float, switch_times):
-    """u_before, u_after, t_switch for the step [t0, t0 + dt) (one switch per muscle)."""
-    u0 = schedule.excitation(t0)
-    u1 = u0.copy()
-    ts = np.full(N_MUSCLES, dt)
-    for i, st in enumerate(switch_times):
-        inside = st[(st > t0) & (st < t0 + dt)]
-        if inside.size:
-            ts[i] = inside[0] - t0
-            u1[i] = schedule.excitation(t0 + dt - 1e-12)[i] if inside.size == 1 else \
-                schedule.excitation(inside[0])[i]  # fmt: skip
+def step_inputs(schedule: SwitchSchedule, dt: float, n_steps: int):
+    """Per-step excitation inputs (u_before, u_after, t_switch), each (n_steps, 8).
+
+    A switch at time s falls in step k = floor(s / dt) and takes effect ``s - k dt`` into it,
+    so the muscle sees it exactly (the activation is integrated in closed form on both sides).
+    Should a muscle switch twice within one step (an interval shorter than dt), the step sees
+    the first switch and the state after the last one, and its second part is lost.
+    """
+    u0 = np.tile(np.asarray(schedule.base, dtype=float), (n_steps, 1))
+    t_start = np.arange(n_steps) * dt
+    for m, name in enumerate(MUSCLES):
+        for t_on, t_off in schedule.intervals.get(name, ()):
+            u0[(t_start >= t_on) & (t_start < t_off), m] = 1.0
+    u1 = np.empty_like(u0)
+    u1[:-1] = u0[1:]
+    u1[-1] = u0[-1]
+    ts = np.full((n_steps, N_MUSCLES), dt)
+    for m, switches in enumerate(schedule.switch_times()):
+        for s_ in switches[::-1]:  # the earliest switch of a step wins
+            k = int(math.floor(s_ / dt))
+            if 0 <= k < n_steps and s_ - k * dt > 0.0:
+                ts[k, m] = s_ - k * dt
+    same = u0 == u1
+    ts[same] = dt
     return u0, u1, ts
 
 
@@ -610,14 +626,19 @@ def simulate(
         sim = JumperSimulator(physics_dt)
     dt = sim.physics_dt
     sim.reset(posture_angles(posture))
-    switches = schedule.switch_times() if isinstance(schedule, SwitchSchedule) else None
+    sim.record_log = False  # no pickling by replay needed here
+    n_max = int(round(t_max / dt))
+    if isinstance(schedule, SwitchSchedule):
+        inputs = step_inputs(schedule, dt, n_max)
+    else:
+        inputs = None
     rows: dict[str, list] = {k: [] for k in ("t", "phi", "w", "c", "cv", "g", "a", "f", "u")}
-    n_max = round(t_max / dt)
+    h_max = sim.height_function()
     for k in range(n_max):
         t0 = k * dt
-        if switches is not None:
-            u0, u1, ts = _steps_with_switches(schedule, t0, dt, switches)
-            sim.step(u0, u1, ts)
+        if inputs is not None:
+            u0 = inputs[0][k]
+            sim.step(u0, inputs[1][k], inputs[2][k])
         else:
             u0 = np.clip(np.asarray(schedule(t0), dtype=float), 0.0, 1.0)
             sim.step(u0)
@@ -631,8 +652,11 @@ def simulate(
             sim.check_failure()
         if sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed()):
             break
+        if sim.on_ground:
+            h_max = max(h_max, sim.height_function())
     sim.check_failure()
-    apex = sim.height_function() if not sim.on_ground else -math.inf
+    in_flight = not sim.on_ground and sim.failure is None
+    apex = sim.height_function() if in_flight else -math.inf
     arr = {k: np.array(v) for k, v in rows.items()}
     return Trajectory(
         time=arr["t"], phi=arr["phi"], phi_dot=arr["w"], com=arr["c"], com_velocity=arr["cv"],
@@ -640,4 +664,5 @@ def simulate(
         jump_height=apex - sim.standing_com_height, apex_height=apex,
         lift_off_time=sim.lift_off_time, heel_off_time=sim.heel_off_time,
         standing_com_height=sim.standing_com_height, failure=sim.failure,
+        max_ground_height=h_max,
     )  # fmt: skip

@@ -1,0 +1,434 @@
+"""Bang-bang excitations that maximise the jump height of Jump-v0 (Pandy et al. 1990).
+
+Pandy et al. (1990) showed that the optimal excitations of their jumper are bang-bang (0 or 1)
+and solved for the switch times.  This module does the same on our simulator, the simulation
+core of Jump-v0 (:func:`envs.jumper.sim.simulate`), so the reference and the environment agree
+by construction.
+
+Parametrisation: every muscle has up to two on-intervals, ``[t1, t2)`` and ``[t3, t4)``, with
+``0 <= t1 <= t2 <= t3 <= t4 <= T_MAX`` (an initial off period, on, off, on, off).  The optimiser
+works on four numbers in [0, 1] per muscle whose sorted values, times ``T_MAX``, are the switch
+times; sorting is continuous, and the simulator places every switch exactly inside its physics
+step, so the objective is continuous in the parameters.
+
+Solver, per start (seeded): CMA-ES (``cma``) with one interval per muscle (16 parameters), then
+CMA-ES with two intervals (32) started from that result, then a Powell polish
+(``scipy.optimize.minimize``).  Objective evaluations run on a process pool (both cores).  A
+checkpoint file is written after every CMA generation and every finished phase, so
+``--resume`` continues an interrupted solve.  The result is deterministic for a seed.
+
+    python -m optimal.bangbang --posture squat [--starts 8] [--seed 0] [--workers 2]
+
+writes ``optimal/reference/Jump-v0-<posture>.json`` (one file per posture).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import multiprocessing as mp
+import pickle
+import platform
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from envs.jumper.muscle_params import MUSCLES
+from envs.jumper.sim import JumperSimulator, SwitchSchedule, Trajectory, simulate
+
+ENV_ID = "Jump-v0"
+ENV_VERSION = 0
+REFERENCE_DIR = Path(__file__).parent / "reference"
+PHYSICS_DT_S = 5e-4  # Jump-v0's default physics step (envs/jumper/env.py)
+T_MAX_S = 0.8  # latest switch time considered (lift-off is near 0.3-0.5 s)
+NO_LIFT_OFF_PENALTY_M = 1.0
+N_MUSCLES = len(MUSCLES)
+
+
+# ---------------------------------------------------------------- parametrisation
+def params_to_schedule(x: np.ndarray, intervals: int) -> SwitchSchedule:
+    """Map parameters in [0, 1] (``2 * intervals`` per muscle) to a :class:`SwitchSchedule`."""
+    x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0).reshape(N_MUSCLES, 2 * intervals)
+    times = np.sort(x, axis=1) * T_MAX_S
+    return SwitchSchedule(
+        {
+            name: [(float(times[m, 2 * i]), float(times[m, 2 * i + 1])) for i in range(intervals)
+                   if times[m, 2 * i + 1] > times[m, 2 * i]]
+            for m, name in enumerate(MUSCLES)
+        }
+    )  # fmt: skip
+
+
+def schedule_to_params(schedule: SwitchSchedule, intervals: int) -> np.ndarray:
+    """Inverse of :func:`params_to_schedule` (missing intervals become empty ones at T_MAX)."""
+    x = np.ones((N_MUSCLES, 2 * intervals))
+    for m, name in enumerate(MUSCLES):
+        flat = [t for iv in schedule.intervals.get(name, ())[:intervals] for t in iv]
+        x[m, : len(flat)] = np.asarray(flat) / T_MAX_S
+    return np.clip(x, 0.0, 1.0).ravel()
+
+
+# ---------------------------------------------------------------- objective
+_WORKER_SIM: dict[str, JumperSimulator] = {}
+
+
+def jump_height(schedule: SwitchSchedule, posture: str = "squat",
+                physics_dt: float = PHYSICS_DT_S) -> float:  # fmt: skip
+    """Jump height (m) of a schedule; failed jumps get a finite, penalised value."""
+    key = f"{physics_dt}"
+    sim = _WORKER_SIM.get(key)
+    if sim is None:
+        sim = _WORKER_SIM[key] = JumperSimulator(physics_dt)
+    tr = simulate(schedule, posture=posture, record=False, sim=sim)
+    if math.isfinite(tr.jump_height):
+        return float(tr.jump_height)
+    return float(tr.max_ground_height - tr.standing_com_height - NO_LIFT_OFF_PENALTY_M)
+
+
+def _objective(args: tuple[np.ndarray, int, str]) -> float:
+    x, intervals, posture = args
+    return -jump_height(params_to_schedule(x, intervals), posture)
+
+
+# ---------------------------------------------------------------- solver
+@dataclass
+class SolverSettings:
+    """Settings of one solve (stored in the reference file)."""
+
+    posture: str = "squat"
+    starts: int = 8
+    seed: int = 0
+    workers: int = 2
+    cma_evals_1: int = 1500
+    cma_evals_2: int = 1500
+    sigma0: float = 0.2
+    powell_evals: int = 800
+    physics_dt: float = PHYSICS_DT_S
+
+
+@dataclass
+class StartResult:
+    seed: int
+    x: list[float]
+    jump_height: float
+    evaluations: int
+    wall_time_s: float
+
+
+@dataclass
+class SolveState:
+    settings: SolverSettings
+    done: list[StartResult] = field(default_factory=list)
+    current: dict[str, Any] | None = None
+    evaluations: int = 0
+
+
+def _initial_guess(rng: np.random.Generator) -> np.ndarray:
+    """A random proximal-to-distal-ish start: every muscle on from a random time to late."""
+    on = rng.uniform(0.0, 0.25, N_MUSCLES) / T_MAX_S
+    off = rng.uniform(0.4, 0.8, N_MUSCLES) / T_MAX_S
+    return np.column_stack([on, off]).ravel()
+
+
+def _save(state: SolveState, path: Path) -> None:
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "wb") as fh:
+        pickle.dump(state, fh)
+    tmp.replace(path)
+
+
+def _load(path: Path) -> SolveState:
+    try:
+        with open(path, "rb") as fh:
+            state = pickle.load(fh)
+    except (OSError, pickle.UnpicklingError, EOFError) as exc:
+        raise ValueError(f"cannot read checkpoint {path}: {exc}") from exc
+    if not isinstance(state, SolveState):
+        raise ValueError(f"{path} is not a bang-bang solver checkpoint")
+    return state
+
+
+def _run_cma(pool, state: SolveState, ckpt: Path, x0, intervals, budget, seed, posture, log):
+    import cma
+
+    cur = state.current
+    if cur.get("es") is not None:
+        es = pickle.loads(cur["es"])
+    else:
+        opts = {"bounds": [0.0, 1.0], "seed": seed + 1, "maxfevals": budget, "verbose": -9,
+                "tolfun": 1e-7}  # fmt: skip
+        sigma = state.settings.sigma0 if intervals == 1 else state.settings.sigma0 / 4
+        es = cma.CMAEvolutionStrategy(list(x0), sigma, opts)
+    while not es.stop():
+        xs = es.ask()
+        fs = pool.map(_objective, [(np.asarray(x), intervals, posture) for x in xs])
+        es.tell(xs, fs)
+        state.evaluations += len(xs)
+        cur["es"] = pickle.dumps(es)
+        _save(state, ckpt)
+        if es.countiter % 10 == 0:
+            log(f"    cma{intervals} it {es.countiter:4d} evals {es.countevals:5d} "
+                f"best {-es.result.fbest * 100:7.3f} cm")  # fmt: skip
+    cur["es"] = None
+    return np.asarray(es.result.xbest), -es.result.fbest
+
+
+def _run_powell(pool, state: SolveState, x0, intervals, budget, posture):
+    """Powell polish of the switch times that exist (empty intervals stay empty)."""
+    from scipy.optimize import minimize
+
+    x0 = np.asarray(x0, dtype=float)
+    times = np.sort(x0.reshape(N_MUSCLES, 2 * intervals), axis=1)
+    active = np.zeros_like(times, dtype=bool)
+    for i in range(intervals):
+        has = times[:, 2 * i + 1] > times[:, 2 * i]
+        active[:, 2 * i] = active[:, 2 * i + 1] = has
+    active = active.ravel()
+    base = times.ravel().copy()
+    count = [0]
+
+    def full(z):
+        x = base.copy()
+        x[active] = np.clip(z, 0.0, 1.0)
+        return x
+
+    def f(z):
+        count[0] += 1
+        return _objective((full(z), intervals, posture))
+
+    z0 = base[active]
+    res = minimize(f, z0, method="Powell", options={"maxfev": budget, "xtol": 1e-4,
+                                                   "ftol": 1e-8})  # fmt: skip
+    state.evaluations += count[0]
+    return full(res.x), -float(res.fun)
+
+
+def solve(settings: SolverSettings, checkpoint: Path, resume: bool = False,
+          log=print) -> SolveState:  # fmt: skip
+    """Multi-start solve; returns the state with every start's result."""
+    state = _load(checkpoint) if resume and checkpoint.exists() else SolveState(settings)
+    settings = state.settings
+    ctx = mp.get_context("fork" if sys.platform != "win32" else "spawn")
+    with ctx.Pool(settings.workers) as pool:
+        for k in range(len(state.done), settings.starts):
+            seed = settings.seed * 1000 + k
+            t0 = time.time()
+            if state.current is None or state.current.get("start") != k:
+                rng = np.random.default_rng(seed)
+                state.current = {"start": k, "phase": 1, "x": _initial_guess(rng), "es": None,
+                                 "evals0": state.evaluations, "t_spent": 0.0}  # fmt: skip
+            cur = state.current
+            log(f"start {k + 1}/{settings.starts} (seed {seed})")
+            if cur["phase"] == 1:
+                x, h = _run_cma(pool, state, checkpoint, cur["x"], 1, settings.cma_evals_1, seed,
+                                settings.posture, log)  # fmt: skip
+                cur.update(phase=2, x=schedule_to_params(params_to_schedule(x, 1), 2), h=h)
+                log(f"  phase 1 (CMA-ES, 1 interval): {h * 100:.3f} cm")
+                _save(state, checkpoint)
+            if cur["phase"] == 2:
+                x, h = _run_cma(pool, state, checkpoint, cur["x"], 2, settings.cma_evals_2,
+                                seed + 500, settings.posture, log)  # fmt: skip
+                log(f"  phase 2 (CMA-ES, 2 intervals): {h * 100:.3f} cm")
+                if h < cur["h"]:  # CMA-ES never evaluates its mean: keep the better point
+                    x, h = cur["x"], cur["h"]
+                cur.update(phase=3, x=x, h=h)
+                _save(state, checkpoint)
+            x, h = _run_powell(pool, state, cur["x"], 2, settings.powell_evals, settings.posture)
+            log(f"  phase 3 (Powell): {h * 100:.3f} cm")
+            if h < cur["h"]:
+                x, h = cur["x"], cur["h"]
+            wall = cur["t_spent"] + time.time() - t0
+            state.done.append(StartResult(seed, [float(v) for v in x], float(h),
+                                          state.evaluations - cur["evals0"], wall))  # fmt: skip
+            state.current = None
+            _save(state, checkpoint)
+    return state
+
+
+# ---------------------------------------------------------------- the shipped reference
+@dataclass
+class Reference:
+    """A shipped optimal schedule and its stated figures."""
+
+    env_id: str
+    env_version: int
+    posture: str
+    switches: dict[str, list[list[float]]]
+    jump_height: float
+    lift_off_time: float
+    peak_vertical_grf_bw: float
+    physics_dt: float
+    solver: dict[str, Any]
+    path: Path | None = None
+
+    @property
+    def schedule(self) -> SwitchSchedule:
+        return SwitchSchedule({k: [tuple(iv) for iv in v] for k, v in self.switches.items()})
+
+    def excitation(self, t: float) -> np.ndarray:
+        """Excitations (8,) in MUSCLES order at time ``t`` (s)."""
+        return self.schedule.excitation(t)
+
+
+def reference_path(env_id: str = ENV_ID, posture: str = "squat") -> Path:
+    return REFERENCE_DIR / f"{env_id}-{posture}.json"
+
+
+def load_reference(
+    env_id: str = ENV_ID, posture: str = "squat", path: Path | None = None
+) -> Reference:
+    """Load the shipped reference for ``env_id`` and ``posture`` (or the file ``path``).
+
+    Raises:
+        ValueError: for an unknown env/posture or a corrupt file.
+    """
+    path = Path(path) if path is not None else reference_path(env_id, posture)
+    if not path.exists():
+        known = sorted(p.stem for p in REFERENCE_DIR.glob("*.json"))
+        raise ValueError(f"no reference for {env_id!r}, posture {posture!r}; shipped: {known}")
+    try:
+        data = json.loads(path.read_text())
+        ref = Reference(
+            env_id=data["env_id"], env_version=int(data["env_version"]),
+            posture=data["posture"], switches=data["switches"],
+            jump_height=float(data["jump_height"]), lift_off_time=float(data["lift_off_time"]),
+            peak_vertical_grf_bw=float(data["peak_vertical_grf_bw"]),
+            physics_dt=float(data["physics_dt"]), solver=data["solver"], path=path,
+        )  # fmt: skip
+        if list(data["muscles"]) != list(MUSCLES):
+            raise ValueError(f"muscle order {data['muscles']} differs from {list(MUSCLES)}")
+        ref.schedule  # noqa: B018  (validates the intervals)
+    except (KeyError, TypeError, ValueError, json.JSONDecodeError) as exc:
+        raise ValueError(f"corrupt reference file {path}: {exc}") from exc
+    return ref
+
+
+def trajectory_figures(tr: Trajectory) -> dict[str, float]:
+    """Figures of a jump that the reference states."""
+    weight = sum(JumperSimulator(PHYSICS_DT_S).mass) * 9.81
+    stance = tr.time <= (tr.lift_off_time or tr.time[-1]) + 1e-12
+    return {
+        "jump_height": float(tr.jump_height),
+        "lift_off_time": float(tr.lift_off_time) if tr.lift_off_time else math.nan,
+        "peak_vertical_grf_bw": float(tr.grf[stance, 1].max() / weight),
+        "peak_horizontal_grf_bw": float(np.abs(tr.grf[stance, 0]).max() / weight),
+    }
+
+
+def trimmed_switches(schedule: SwitchSchedule, lift_off_time: float) -> dict[str, list]:
+    """Intervals with the parts after lift-off (which cannot matter) cut at lift-off."""
+    out = {}
+    for name in MUSCLES:
+        ivs = []
+        for t_on, t_off in schedule.intervals.get(name, ()):
+            if t_on < lift_off_time:
+                ivs.append([round(t_on, 6), round(min(t_off, lift_off_time), 6)])
+        out[name] = ivs
+    return out
+
+
+def write_reference(state: SolveState, path: Path | None = None) -> Reference:
+    best = max(state.done, key=lambda r: r.jump_height)
+    schedule = params_to_schedule(np.asarray(best.x), 2)
+    tr = simulate(schedule, posture=state.settings.posture, physics_dt=state.settings.physics_dt)
+    figs = trajectory_figures(tr)
+    switches = trimmed_switches(schedule, tr.lift_off_time)
+    # Trimming must not change the jump (checked, not assumed).
+    check = simulate(SwitchSchedule({k: [tuple(v) for v in vs] for k, vs in switches.items()}),
+                     posture=state.settings.posture, physics_dt=state.settings.physics_dt,
+                     record=False)  # fmt: skip
+    figs["jump_height"] = float(check.jump_height)
+    data = {
+        "env_id": ENV_ID,
+        "env_version": ENV_VERSION,
+        "posture": state.settings.posture,
+        "muscles": list(MUSCLES),
+        "switches": switches,
+        "jump_height": figs["jump_height"],
+        "lift_off_time": figs["lift_off_time"],
+        "peak_vertical_grf_bw": figs["peak_vertical_grf_bw"],
+        "peak_horizontal_grf_bw": figs["peak_horizontal_grf_bw"],
+        "physics_dt": state.settings.physics_dt,
+        "solver": {
+            **state.settings.__dict__,
+            "method": "CMA-ES (1 interval) -> CMA-ES (2 intervals) -> Powell, per start",
+            "evaluations": state.evaluations,
+            "starts_jump_height_m": [r.jump_height for r in state.done],
+            "starts_wall_time_s": [r.wall_time_s for r in state.done],
+            "machine": f"{platform.machine()} {platform.processor()}".strip(),
+        },
+    }
+    path = path or reference_path(ENV_ID, state.settings.posture)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=1) + "\n")
+    return load_reference(path=path)
+
+
+def replay(ref: Reference, control_dt: float = 0.01) -> dict[str, float]:
+    """Run a reference through the core (exact switch times) and through the gym env.
+
+    The env holds each action for a control step; a switch inside a control step is given as
+    the fraction of the step the muscle is on (the excitation's mean over the step).
+    """
+    core = simulate(ref.schedule, posture=ref.posture, physics_dt=ref.physics_dt, record=False)
+    from envs.jumper.env import JumpEnv
+
+    env = JumpEnv(control_dt=control_dt, physics_dt=ref.physics_dt, posture=ref.posture)
+    env.reset(seed=0)
+    t, info = 0.0, {}
+    n_sub = 20
+    while True:
+        sub = [ref.excitation(t + (i + 0.5) * control_dt / n_sub) for i in range(n_sub)]
+        _, _, term, trunc, info = env.step(np.mean(sub, axis=0))
+        t += control_dt
+        if term or trunc:
+            break
+    env_h = info.get("jump_height")
+    return {"core_jump_height": core.jump_height,
+            "env_jump_height": env_h if env_h is not None else -math.inf,
+            "control_dt": control_dt}  # fmt: skip
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="Solve for the bang-bang optimum of Jump-v0.")
+    ap.add_argument("--posture", default="squat", choices=["squat", "preferred", "deep"])
+    ap.add_argument("--starts", type=int, default=8)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--cma-evals", type=int, default=1500, help="per CMA-ES phase")
+    ap.add_argument("--powell-evals", type=int, default=800)
+    ap.add_argument("--checkpoint", type=Path, default=None)
+    ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--out", type=Path, default=None, help="reference JSON to write")
+    args = ap.parse_args(argv)
+    settings = SolverSettings(
+        posture=args.posture, starts=args.starts, seed=args.seed, workers=args.workers,
+        cma_evals_1=args.cma_evals, cma_evals_2=args.cma_evals, powell_evals=args.powell_evals,
+    )  # fmt: skip
+    ckpt = args.checkpoint or Path("runs/bangbang") / f"{args.posture}.ckpt"
+    ckpt.parent.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    state = solve(settings, ckpt, resume=args.resume,
+                  log=lambda s: print(f"[{time.time() - t0:7.1f} s] {s}", flush=True))  # fmt: skip
+    wall = time.time() - t0
+    ref = write_reference(state, args.out)
+    print(
+        f"evaluations {state.evaluations} in {wall:.0f} s this run "
+        f"({state.evaluations / max(wall, 1e-9):.1f} per s, {settings.workers} workers)"
+    )
+    print(
+        f"best jump height {ref.jump_height * 100:.2f} cm, lift-off {ref.lift_off_time:.3f} s,"
+        f" peak GRF {ref.peak_vertical_grf_bw:.2f} BW -> {ref.path}"
+    )
+    heights = sorted((r.jump_height for r in state.done), reverse=True)
+    print("starts (cm):", " ".join(f"{h * 100:.2f}" for h in heights))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

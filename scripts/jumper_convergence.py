@@ -1,0 +1,53 @@
+"""Step-refinement study of Jump-v0's physics step (the choice of DEFAULT_PHYSICS_DT_S).
+
+    python scripts/jumper_convergence.py [--reference]
+
+Runs the simulation core under a fixed excitation schedule that jumps (hip and knee extensors
+at t = 0, plantarflexors at 0.15 s; or, with --reference, the shipped bang-bang optimum) at
+physics steps from 2 ms down to 62.5 us and prints the jump height, the lift-off time and the
+change against the next-finer step and against the finest step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+
+from envs.jumper.sim import SwitchSchedule, simulate
+
+FIXED = SwitchSchedule(
+    {
+        "GMAX": [(0.0, 5.0)], "HAMS": [(0.0, 5.0)], "VAS": [(0.0, 5.0)], "RF": [(0.0, 5.0)],
+        "SOL": [(0.15, 5.0)], "OPF": [(0.15, 5.0)], "GAS": [(0.15, 5.0)],
+    }
+)  # fmt: skip
+STEPS_S = (2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--reference", action="store_true", help="use the shipped optimum")
+    args = ap.parse_args()
+    schedule, name = FIXED, "fixed extensor schedule"
+    if args.reference:
+        from optimal.bangbang import load_reference
+
+        schedule, name = load_reference().schedule, "shipped bang-bang reference (squat)"
+    print(f"Jump-v0 physics-step study, {name}; {platform.machine()}")
+    rows = [(dt, simulate(schedule, physics_dt=dt, record=False)) for dt in STEPS_S]
+    finest = rows[-1][1].jump_height
+    print(
+        f"{'physics_dt (s)':>14} {'jump height (m)':>16} {'lift-off (s)':>12} "
+        f"{'vs dt/4':>9} {'vs finest':>10}"
+    )
+    for i, (dt, tr) in enumerate(rows):
+        quarter = rows[i + 2][1].jump_height if i + 2 < len(rows) else float("nan")
+        print(
+            f"{dt:14.6f} {tr.jump_height:16.6f} {tr.lift_off_time:12.5f} "
+            f"{(tr.jump_height / quarter - 1) * 100:8.3f}% "
+            f"{(tr.jump_height / finest - 1) * 100:9.3f}%"
+        )
+
+
+if __name__ == "__main__":
+    main()
