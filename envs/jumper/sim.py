@@ -590,7 +590,7 @@ def step_inputs(schedule: SwitchSchedule, dt: float, n_steps: int):
     ts = np.full((n_steps, N_MUSCLES), dt)
     for m, switches in enumerate(schedule.switch_times()):
         for s_ in switches[::-1]:  # the earliest switch of a step wins
-            k = int(math.floor(s_ / dt))
+            k = math.floor(s_ / dt)
             if 0 <= k < n_steps and s_ - k * dt > 0.0:
                 ts[k, m] = s_ - k * dt
     same = u0 == u1
@@ -627,7 +627,7 @@ def simulate(
     dt = sim.physics_dt
     sim.reset(posture_angles(posture))
     sim.record_log = False  # no pickling by replay needed here
-    n_max = int(round(t_max / dt))
+    n_max = round(t_max / dt)
     if isinstance(schedule, SwitchSchedule):
         inputs = step_inputs(schedule, dt, n_max)
     else:
