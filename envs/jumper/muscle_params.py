@@ -70,8 +70,13 @@ class MuscleParameters:
         vmax_m_s: maximum shortening velocity 10 l0M/s, App. 2.
         tau_rise_s, tau_fall_s, a_min: activation dynamics, App. 2 eq. (A2.14).
         fv_eccentric_max: eccentric force asymptote / F0, App. 2 Fig. A1 (1.4).
-        fv_hill_a: Hill curvature a/F0 of the concentric hyperbola; not readable in Pandy,
-            0.25 from Zajac (1989, CRC Crit. Rev. Biomed. Eng. 17:359, the model Pandy cites).
+        fv_hill_a: Hill curvature a/F0 of the concentric hyperbola.  Not readable in Pandy
+            (App. 2 gives only Vmax = 10 l0M/s and Fig. A1).  0.41: Domire & Challis (2007,
+            J. Sports Sci., App. eq. A3 and Table I: F_V = (Vmax - v)/(Vmax + k v), k = 2.44,
+            i.e. a/F0 = 1/k), the usual value for mixed human muscle in jumping models.  The
+            earlier 0.25 (Hill 1938, frog; Zajac 1989) gave a bang-bang optimum of only 22 cm:
+            the area under this curve sets the work a muscle delivers in a jump, as Pandy et
+            al. (1990, Discussion) note; see optimal/reference for the effect.
         fl_width: Gaussian active force-length width gamma, Thelen (2003, J. Biomech. Eng.
             125:70, eq. 5: exp(-(l-1)^2/gamma), gamma = 0.45).
         fpe_strain: passive fibre strain at which the PE reaches F0 (0.6, Thelen 2003).
@@ -99,7 +104,7 @@ class MuscleParameters:
     tau_fall_s: float = 0.200
     a_min: float = 0.05
     fv_eccentric_max: float = 1.4
-    fv_hill_a: float = 0.25
+    fv_hill_a: float = 1.0 / 2.44  # Domire & Challis 2007, k = 2.44 (docstring)
     fl_width: float = 0.45
     fpe_strain: float = 0.6
     fpe_k: float = 4.0

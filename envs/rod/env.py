@@ -68,8 +68,9 @@ class RodJumpEnv(gym.Env):
     ## Starting State
 
     Pinned, at ``options["angle"]`` (rad from the horizontal, default 0: lying flat; range
-    [0, pi/2]) with ``options["angular_velocity"]`` (rad/s, default 0).  No randomness unless
-    the caller draws the options.
+    [0, pi/2]) with ``options["angular_velocity"]`` (rad/s, default 0).  With
+    ``start_angle_range=(lo, hi)`` the default angle is drawn uniformly from that range with
+    the env's seeded generator; otherwise there is no randomness.
 
     ## Episode End
 
@@ -95,6 +96,7 @@ class RodJumpEnv(gym.Env):
     | time_limit    | 3.0     | s    | truncation time                           |
     | reward_mode   | "dense" | -    | "dense" or "sparse"                       |
     | render_mode   | None    | -    | None, "rgb_array" or "human" (pygame)     |
+    | start_angle_range | None | rad | draw the start angle from (lo, hi)         |
 
     ## Version History
 
@@ -113,12 +115,21 @@ class RodJumpEnv(gym.Env):
         time_limit: float = DEFAULT_TIME_LIMIT_S,
         reward_mode: str = "dense",
         render_mode: str | None = None,
+        start_angle_range: tuple[float, float] | None = None,
     ) -> None:
         if reward_mode not in ("dense", "sparse"):
             raise ValueError(f"reward_mode must be 'dense' or 'sparse', got {reward_mode!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}")
         self.params = RodParameters(float(mass), float(length), float(max_torque), GRAVITY)
+        if start_angle_range is not None:
+            lo, hi = (float(v) for v in start_angle_range)
+            if not (0.0 <= lo <= hi <= math.pi / 2):
+                raise ValueError(
+                    f"start_angle_range must lie in [0, pi/2], got {start_angle_range}"
+                )
+            start_angle_range = (lo, hi)
+        self.start_angle_range = start_angle_range
         self.n_substeps = check_dt_multiple(control_dt, physics_dt)
         self.dt = float(control_dt)
         self.physics_dt = float(physics_dt)
@@ -139,7 +150,10 @@ class RodJumpEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        opts = check_options(options, {"angle": 0.0, "angular_velocity": 0.0})
+        opts = check_options(options, {"angle": None, "angular_velocity": 0.0})
+        if opts["angle"] is None:
+            rng = self.start_angle_range
+            opts["angle"] = 0.0 if rng is None else float(self.np_random.uniform(*rng))
         angle, omega = float(opts["angle"]), float(opts["angular_velocity"])
         if not (math.isfinite(angle) and 0.0 <= angle <= math.pi / 2):
             raise ValueError(f"options['angle'] must lie in [0, pi/2] rad, got {angle!r}")
@@ -151,7 +165,10 @@ class RodJumpEnv(gym.Env):
         self._done = False
         if self.render_mode == "human":
             self.render()
-        return self._obs(), self._info(0.0, 0.0)
+        info = self._info(0.0, 0.0)
+        info["start_angle"] = angle
+        info["start_angular_velocity"] = omega
+        return self._obs(), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._done:

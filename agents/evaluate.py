@@ -1,0 +1,235 @@
+"""Evaluate a trained agent against the optimum, deterministically.
+
+    python -m agents.evaluate RUN_DIR_or_MODEL_DIR [--episodes N] [--json OUT] [--report DIR]
+
+A model folder holds ``best_model.zip`` (or ``model.zip``), ``vecnormalize.pkl`` (optional)
+and ``config.yml`` (written by ``agents.train``).  Prints and writes, per episode and on
+average, the height (apex gain for the rod, Pandy's jump height for the jumper), the fraction
+of the optimum and the lift-off time.  ``--report`` also writes a Markdown report with figures
+comparing the policy with the optimum (for Jump-v0: excitations against the bang-bang
+reference like Pandy's Fig. 8, segment angles, ground reaction forces) and a side-by-side
+stick-figure animation (GIF).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+def load_agent(model_dir: Path):
+    """(model, config, VecNormalize or None) from a run or pretrained folder."""
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    model_dir = Path(model_dir)
+    cfg_path = model_dir / "config.yml"
+    if not cfg_path.exists():
+        raise ValueError(f"{model_dir} has no config.yml (not a run or pretrained folder)")
+    cfg = yaml.safe_load(cfg_path.read_text())
+    zips = [model_dir / n for n in ("best_model.zip", "model.zip", "final_model.zip")]
+    path = next((p for p in zips if p.exists()), None)
+    if path is None:
+        raise ValueError(f"no model zip in {model_dir}")
+    algo = {"ppo": PPO, "sac": SAC}[cfg["algo"]]
+    model = algo.load(str(path), device="cpu")
+    norm = None
+    stats = model_dir / "vecnormalize.pkl"
+    if stats.exists():
+        dummy = DummyVecEnv([lambda: _make_env(cfg)])
+        norm = VecNormalize.load(str(stats), dummy)
+        norm.training = False
+        norm.norm_reward = False
+    return model, cfg, norm
+
+
+def _make_env(cfg: dict, **extra):
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from agents.scoring import ScoreWrapper
+
+    kwargs = dict(cfg["hyperparams"].get("env_kwargs") or {})
+    kwargs.update(extra)
+    # The same action rescaling as in training (agents.train.make_env).
+    return gym.wrappers.RescaleAction(ScoreWrapper(gym.make(cfg["env_id"], **kwargs)), -1.0, 1.0)
+
+
+def run_episode(model, norm, env, seed: int, record: bool = False) -> dict[str, Any]:
+    obs, info = env.reset(seed=seed)
+    rows, frames = [], []
+    while True:
+        o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
+        action, _ = model.predict(o, deterministic=True)
+        obs, _, term, trunc, info = env.step(action[0])
+        if record:
+            u = env.unwrapped
+            u_env = np.clip((action[0] + 1.0) / 2.0, 0.0, 1.0)  # back to the env's [0, 1]
+            rows.append((info["time"], u_env, info["grf"].copy(),
+                         np.array(getattr(u.sim, "phi", [0.0]), dtype=float).copy()))  # fmt: skip
+            if u.render_mode == "rgb_array":
+                frames.append(env.render())
+        if term or trunc:
+            break
+    return {"height": float(info["height"]), "fraction_of_optimal": info["fraction_of_optimal"],
+            "optimal_height": info["optimal_height"], "lift_off_time": info.get("lift_off_time"),
+            "rows": rows, "frames": frames}  # fmt: skip
+
+
+def evaluate(model_dir: Path, episodes: int = 5, seed: int = 0) -> dict[str, Any]:
+    model, cfg, norm = load_agent(model_dir)
+    env = _make_env(cfg)
+    eps = [run_episode(model, norm, env, seed + k) for k in range(episodes)]
+    fr = [e["fraction_of_optimal"] for e in eps if e["fraction_of_optimal"] is not None]
+    return {
+        "model_dir": str(model_dir), "env_id": cfg["env_id"], "config": cfg["config_name"],
+        "algo": cfg["algo"], "seed": cfg["seed"], "episodes": episodes,
+        "height_mean": float(np.mean([e["height"] for e in eps])),
+        "height_per_episode": [e["height"] for e in eps],
+        "optimal_height_per_episode": [e["optimal_height"] for e in eps],
+        "fraction_of_optimal_mean": float(np.mean(fr)) if fr else None,
+        "fraction_of_optimal_per_episode": fr,
+        "lift_off_time_mean": float(np.mean([e["lift_off_time"] for e in eps
+                                             if e["lift_off_time"] is not None] or [math.nan])),
+    }  # fmt: skip
+
+
+def write_report(model_dir: Path, out: Path) -> Path:
+    """Markdown + PNG + GIF comparing the policy with the optimum."""
+    import imageio.v2 as imageio
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    model, cfg, norm = load_agent(model_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    env = _make_env(cfg, render_mode="rgb_array")
+    ep = run_episode(model, norm, env, 0, record=True)
+    env_id = cfg["env_id"]
+    stem = f"{env_id}-{cfg['algo']}"
+    t = np.array([r[0] for r in ep["rows"]])
+    act = np.array([r[1] for r in ep["rows"]])
+    grf = np.array([r[2] for r in ep["rows"]])
+    lines = [
+        f"# {cfg['algo'].upper()} on {env_id} against the optimum",
+        "",
+        f"Model: `{model_dir}`; deterministic episode, seed 0; machine {platform.machine()}.",
+        "",
+        f"* height: {ep['height']:.4f} m; optimum {ep['optimal_height']:.4f} m; "
+        f"fraction {ep['fraction_of_optimal']:.3f}; lift-off {ep['lift_off_time']}",
+        "",
+    ]
+    opt_frames: list = []
+    if env_id == "Jump-v0":
+        from envs.jumper.muscle_params import MUSCLES
+        from envs.jumper.sim import simulate
+        from optimal.bangbang import load_reference
+
+        ref = load_reference("Jump-v0", env.unwrapped.posture)
+        tr = simulate(ref.schedule, posture=ref.posture, physics_dt=ref.physics_dt)
+        fig, ax = plt.subplots(8, 1, figsize=(7, 10), sharex=True)
+        for m, name in enumerate(MUSCLES):
+            ax[m].fill_between(tr.time, 0, tr.excitation[:, m], step="pre", color="0.8",
+                               label="bang-bang reference")  # fmt: skip
+            ax[m].step(t, act[:, m], where="post", color="C3", label="policy")
+            ax[m].set_ylabel(name, rotation=0, ha="right")
+        ax[0].legend(fontsize=7, ncol=2)
+        ax[-1].set_xlabel("time (s)")
+        fig.suptitle("Excitations: policy vs bang-bang optimum (cf. Pandy 1990 Fig. 8)")
+        fig.tight_layout()
+        fig.savefig(out / f"{stem}_excitations.png", dpi=90)
+        plt.close(fig)
+        phis = np.degrees(np.array([r[3] for r in ep["rows"]]))
+        fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+        for i, lab in enumerate(("foot", "shank", "thigh", "HAT")):
+            ax[0].plot(t, phis[:, i], color=f"C{i}", label=f"{lab} policy")
+            ax[0].plot(tr.time, np.degrees(tr.phi[:, i]), color=f"C{i}", ls=":")
+        ax[0].set_ylabel("segment direction (deg); dotted: optimum")
+        ax[0].legend(fontsize=7, ncol=2)
+        weight = 76.07 * 9.81
+        ax[1].plot(t, grf[:, 1] / weight, label="policy vertical")
+        ax[1].plot(tr.time, tr.grf[:, 1] / weight, ls=":", label="optimum vertical")
+        ax[1].set_ylabel("GRF (BW)")
+        ax[1].set_xlabel("time (s)")
+        ax[1].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / f"{stem}_kinematics.png", dpi=90)
+        plt.close(fig)
+        lines += [f"![excitations]({stem}_excitations.png)", "",
+                  f"![kinematics]({stem}_kinematics.png)", ""]  # fmt: skip
+        from envs.jumper.env import JumpEnv
+
+        oenv = JumpEnv(posture=ref.posture, render_mode="rgb_array")
+        oenv.reset(seed=0)
+        tt = 0.0
+        while True:
+            sub = [ref.excitation(tt + (i + 0.5) * oenv.dt / 20) for i in range(20)]
+            _, _, te, trc, _ = oenv.step(np.mean(sub, axis=0))
+            opt_frames.append(oenv.render())
+            tt += oenv.dt
+            if te or trc:
+                break
+    else:
+        from optimal.rod import OptimalRodPolicy
+        from optimal.rod_demo import rollout
+
+        renv = env.unwrapped
+        fig, ax = plt.subplots(figsize=(7, 3))
+        ax.step(t, act[:, 0], where="post", label="policy")
+        data, _ = rollout(renv, OptimalRodPolicy(renv.params), 0.0, opt_frames)
+        ax.step(data[:, 0], data[:, 2], where="pre", ls=":", label="exact optimum")
+        ax.set_ylabel("torque / T_max")
+        ax.set_xlabel("time (s)")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(out / f"{stem}_torque.png", dpi=90)
+        plt.close(fig)
+        lines += [f"![torque]({stem}_torque.png)", ""]
+    frames = ep["frames"]
+    n = max(len(frames), len(opt_frames))
+    side = [np.concatenate([frames[min(k, len(frames) - 1)],
+                            opt_frames[min(k, len(opt_frames) - 1)]], axis=1)
+            for k in range(n)]  # fmt: skip
+    imageio.mimsave(out / f"{stem}.gif", side, duration=20, loop=0)
+    lines += [f"![policy (left) and optimum (right)]({stem}.gif)", ""]
+    path = out / f"{stem}.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="Evaluate a trained agent against the optimum.")
+    ap.add_argument("model_dir", type=Path)
+    ap.add_argument("--episodes", type=int, default=5)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--report", type=Path, default=None, help="write a report into this folder")
+    args = ap.parse_args(argv)
+    res = evaluate(args.model_dir, args.episodes, args.seed)
+    fr = res["fraction_of_optimal_mean"]
+    pct = f"{fr * 100:.1f} % of optimum" if fr is not None else "no optimum shipped"
+    print(f"{res['env_id']} {res['algo']} seed {res['seed']}: height {res['height_mean']:.4f} m"
+          f" ({pct}), lift-off {res['lift_off_time_mean']:.3f} s, "
+          f"{res['episodes']} deterministic episodes")  # fmt: skip
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(res, indent=1))
+    if args.report:
+        print(f"wrote {write_report(args.model_dir, args.report)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

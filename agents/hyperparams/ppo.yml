@@ -1,0 +1,59 @@
+# PPO hyperparameters keyed by env id (rl-baselines3-zoo layout: agents/train.py reads these).
+# Values start from rl-baselines3-zoo's continuous-control PPO settings (hyperparams/ppo.yml,
+# e.g. Pendulum-v1 / BipedalWalker-v3) and were adapted to short, undiscounted episodes; every
+# change is commented.
+RodJump-v0:
+  n_timesteps: 100000
+  n_envs: 4
+  policy: MlpPolicy
+  n_steps: 512            # 4 x 512 = 2048 samples per update (zoo default)
+  batch_size: 128
+  gamma: 0.999            # the return is the height gain: almost undiscounted
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true         # VecNormalize observations and rewards (zoo: normalize: true)
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -1.0    # start with moderate exploration in [0, 1] actions
+  env_kwargs: {}
+
+RodJump-v0-random-start:
+  base_env: RodJump-v0
+  n_timesteps: 300000
+  n_envs: 4
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 128
+  gamma: 0.999
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -1.0
+  env_kwargs:
+    start_angle_range: [0.0, 1.5707963]   # uniform start angles: lowering first is optimal
+
+Jump-v0:
+  n_timesteps: 2000000
+  n_envs: 4
+  policy: MlpPolicy
+  n_steps: 256            # episodes are ~50 control steps
+  batch_size: 256
+  gamma: 0.999
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: -0.5
+  env_kwargs: {}

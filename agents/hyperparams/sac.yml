@@ -1,0 +1,57 @@
+# SAC hyperparameters keyed by env id (rl-baselines3-zoo layout). Start: zoo's SAC settings for
+# continuous control (hyperparams/sac.yml, e.g. Pendulum-v1, Hopper-v3); changes commented.
+RodJump-v0:
+  n_timesteps: 30000
+  n_envs: 1
+  policy: MlpPolicy
+  learning_rate: 1.0e-3   # zoo Pendulum-v1
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.999            # the return is the height gain: almost undiscounted
+  tau: 0.02
+  train_freq: 1
+  gradient_steps: 1
+  learning_starts: 1000
+  ent_coef: auto
+  normalize: true
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs: {}
+
+RodJump-v0-random-start:
+  base_env: RodJump-v0
+  n_timesteps: 60000
+  n_envs: 1
+  policy: MlpPolicy
+  learning_rate: 1.0e-3
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.999
+  tau: 0.02
+  train_freq: 1
+  gradient_steps: 1
+  learning_starts: 1000
+  ent_coef: auto
+  normalize: true
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs:
+    start_angle_range: [0.0, 1.5707963]
+
+Jump-v0:
+  n_timesteps: 300000
+  n_envs: 1
+  policy: MlpPolicy
+  learning_rate: 3.0e-4   # zoo Hopper-v3
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.999
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  learning_starts: 5000
+  ent_coef: auto
+  normalize: true
+  policy_kwargs:
+    net_arch: [256, 256]
+  env_kwargs: {}

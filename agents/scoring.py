@@ -1,0 +1,70 @@
+"""Scoring against the optima: every episode's result as a fraction of the best possible.
+
+* ``RodJump-v0``: the exact optimum of :mod:`optimal.rod` from the episode's start state; the
+  score is the apex gain ``(H_apex - H_start) / (H_opt - H_start)``.
+* ``Jump-v0``: the shipped bang-bang reference of :mod:`optimal.bangbang` for the posture; the
+  score is ``jump_height / reference.jump_height`` (Pandy's jump height, apex COM height minus
+  the standing COM height).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import Any
+
+import gymnasium as gym
+
+from optimal.rod import optimal_apex_height
+
+
+@lru_cache(maxsize=8)
+def jump_reference_height(posture: str) -> float | None:
+    """The reference jump height (m) for a Jump-v0 posture, or None if none is shipped."""
+    from optimal.bangbang import load_reference
+
+    try:
+        return load_reference("Jump-v0", posture).jump_height
+    except ValueError:
+        return None
+
+
+class ScoreWrapper(gym.Wrapper):
+    """Adds ``height``, ``optimal_height``, ``fraction_of_optimal`` to the last step's info.
+
+    ``height`` is the quantity the optimum is stated in: the apex gain (m) for the rod, the
+    jump height (m) for the jumper.
+    """
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self._kind = type(env.unwrapped).__name__
+        self._h_start = 0.0
+        self._optimum: float | None = None
+
+    def reset(self, **kwargs: Any):
+        obs, info = self.env.reset(**kwargs)
+        u = self.env.unwrapped
+        self._h_start = info["height_function"]
+        if self._kind == "RodJumpEnv":
+            opt = optimal_apex_height(u.params, info["start_angle"], info["start_angular_velocity"])
+            self._optimum = opt - self._h_start
+        else:
+            self._optimum = jump_reference_height(u.posture)
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if terminated or truncated:
+            if self._kind == "RodJumpEnv":
+                end = info.get("apex_height") or info["height_function"]
+                height = end - self._h_start
+            else:
+                h = info.get("jump_height")
+                height = h if h is not None else -math.inf
+            info["height"] = height
+            info["optimal_height"] = self._optimum
+            ok = self._optimum is not None and self._optimum > 0 and math.isfinite(height)
+            info["fraction_of_optimal"] = height / self._optimum if ok else (0.0 if
+                                          self._optimum else None)  # fmt: skip
+        return obs, reward, terminated, truncated, info

@@ -1,0 +1,211 @@
+"""Train PPO or SAC (stable-baselines3) on RodJump-v0 or Jump-v0, monitored in TensorBoard.
+
+    python -m agents.train --env Jump-v0 --algo ppo --seed 0 [--timesteps N]
+    python -m agents.train --resume runs/Jump-v0/ppo/0_20261213-071500
+
+Hyperparameters come from ``agents/hyperparams/<algo>.yml`` keyed by the config name
+(``--config``, default the env id; e.g. ``RodJump-v0-random-start``).  A run folder
+``runs/<env>/<algo>/<seed>_<timestamp>/`` holds the resolved config, the git revision,
+TensorBoard events (``tb/``), checkpoints with their VecNormalize statistics, the best model
+(by a separate evaluation env) and its statistics, and the evaluations.  ``--resume`` continues
+from the last checkpoint, keeping the TensorBoard run and the step count.
+
+TensorBoard (``tensorboard --logdir runs``): SB3's scalars plus ``jump/height``,
+``jump/fraction_of_optimal``, ``jump/lift_off_time`` (training episodes), ``eval/...`` the same
+for the deterministic evaluation episodes, and ``charts/steps_per_second``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+
+HYPERPARAMS = Path(__file__).parent / "hyperparams"
+ALGOS = ("ppo", "sac")
+_NON_ALGO_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "base_env")
+
+
+def load_config(algo: str, name: str) -> dict[str, Any]:
+    """The hyperparameters of ``name`` in ``agents/hyperparams/<algo>.yml``."""
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algo {algo!r}; known: {ALGOS}")
+    table = yaml.safe_load((HYPERPARAMS / f"{algo}.yml").read_text())
+    if name not in table:
+        raise ValueError(f"no {algo} hyperparameters for {name!r}; known: {sorted(table)}")
+    cfg = dict(table[name])
+    cfg.setdefault("base_env", name)
+    cfg.setdefault("env_kwargs", {})
+    return cfg
+
+
+def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int):
+    def _init():
+        import gymnasium as gym
+        from stable_baselines3.common.monitor import Monitor
+
+        import envs  # noqa: F401
+        from agents.scoring import ScoreWrapper
+
+        env = ScoreWrapper(gym.make(env_id, **env_kwargs))
+        # Policies act in [-1, 1] (SB3's Gaussian/tanh policies are centred on 0); the env's
+        # [0, 1] excitations/torques are the affine image, so a fresh policy pushes at 50 %.
+        env = gym.wrappers.RescaleAction(env, -1.0, 1.0)
+        env = Monitor(env, info_keywords=("height", "fraction_of_optimal"))
+        env.reset(seed=seed + rank)
+        env.action_space.seed(seed + rank)
+        return env
+
+    return _init
+
+
+def make_vec_env(env_id: str, env_kwargs: dict, n_envs: int, seed: int):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    return DummyVecEnv([make_env(env_id, env_kwargs, seed, i) for i in range(n_envs)])
+
+
+def git_revision() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                             check=True, cwd=Path(__file__).parent)  # fmt: skip
+        dirty = subprocess.run(["git", "status", "--porcelain"], capture_output=True, text=True,
+                               cwd=Path(__file__).parent).stdout.strip()  # fmt: skip
+        return out.stdout.strip() + (" (dirty)" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def build_callbacks(run_dir: Path, eval_env, cfg: dict, n_envs: int, eval_freq: int,
+                    eval_episodes: int, progress: bool):  # fmt: skip
+    from stable_baselines3.common.callbacks import (
+        CallbackList,
+        CheckpointCallback,
+        ProgressBarCallback,
+    )
+
+    from agents.callbacks import JumpEvalCallback, JumpMetricsCallback
+
+    ckpt = CheckpointCallback(
+        save_freq=max(eval_freq // n_envs, 1), save_path=str(run_dir / "checkpoints"),
+        name_prefix="model", save_vecnormalize=True, save_replay_buffer=True,
+    )  # fmt: skip
+    evaluation = JumpEvalCallback(
+        eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_freq // n_envs, 1),
+        best_model_save_path=str(run_dir), log_path=str(run_dir), deterministic=True,
+        verbose=0,
+    )  # fmt: skip
+    cbs = [JumpMetricsCallback(), ckpt, evaluation]
+    if progress:
+        cbs.append(ProgressBarCallback())
+    return CallbackList(cbs)
+
+
+def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
+          run_root: Path = Path("runs"), eval_freq: int = 10000, eval_episodes: int = 5,
+          progress: bool = True, resume: Path | None = None, n_envs: int | None = None
+          ) -> Path:  # fmt: skip
+    """Train (or resume) one run; returns its run folder."""
+    import torch
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    torch.set_num_threads(1)
+    if resume is not None:
+        run_dir = Path(resume)
+        meta = yaml.safe_load((run_dir / "config.yml").read_text())
+        env_name, algo, seed = meta["config_name"], meta["algo"], meta["seed"]
+        cfg = meta["hyperparams"]
+        timesteps = timesteps or meta["timesteps"]
+    else:
+        cfg = load_config(algo, env_name)
+        if n_envs is not None:
+            cfg["n_envs"] = n_envs
+        timesteps = timesteps or int(cfg["n_timesteps"])
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        run_dir = run_root / cfg["base_env"] / algo / f"{seed}_{stamp}"
+        run_dir.mkdir(parents=True, exist_ok=False)
+        meta = {"config_name": env_name, "env_id": cfg["base_env"], "algo": algo, "seed": seed,
+                "timesteps": timesteps, "hyperparams": cfg, "git_revision": git_revision(),
+                "command": f"python -m agents.train --env {env_name} --algo {algo} "
+                           f"--seed {seed} --timesteps {timesteps}"}  # fmt: skip
+        (run_dir / "config.yml").write_text(yaml.safe_dump(meta, sort_keys=False))
+        (run_dir / "git_revision.txt").write_text(meta["git_revision"] + "\n")
+    env_id, env_kwargs = cfg["base_env"], dict(cfg.get("env_kwargs") or {})
+    set_random_seed(seed)
+    venv = make_vec_env(env_id, env_kwargs, int(cfg["n_envs"]), seed)
+    eval_env = make_vec_env(env_id, env_kwargs, 1, seed + 10_000)
+    algo_cls = {"ppo": PPO, "sac": SAC}[algo]
+    kwargs = {k: v for k, v in cfg.items() if k not in _NON_ALGO_KEYS}
+    ckpts = sorted((run_dir / "checkpoints").glob("model_*_steps.zip"),
+                   key=lambda p: int(p.stem.split("_")[1])) if resume else []  # fmt: skip
+    if ckpts:
+        last = ckpts[-1]
+        steps = last.stem.split("_")[1]
+        stats = run_dir / "checkpoints" / f"model_vecnormalize_{steps}_steps.pkl"
+        if stats.exists():
+            venv = VecNormalize.load(str(stats), venv)
+        model = algo_cls.load(str(last), env=venv, seed=seed, tensorboard_log=str(run_dir / "tb"))
+        if algo == "sac":
+            buf = run_dir / "checkpoints" / f"model_replay_buffer_{steps}_steps.pkl"
+            if buf.exists():
+                model.load_replay_buffer(str(buf))
+        print(f"resuming {run_dir} from {last.name}")
+    else:
+        if cfg.get("normalize", False):
+            venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.get("gamma",
+                                0.99))  # fmt: skip
+        model = algo_cls(cfg.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0,
+                         tensorboard_log=str(run_dir / "tb"), **kwargs)  # fmt: skip
+    if cfg.get("normalize", False):
+        eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
+    callbacks = build_callbacks(run_dir, eval_env, cfg, int(cfg["n_envs"]), eval_freq,
+                                eval_episodes, progress)  # fmt: skip
+    remaining = max(int(timesteps) - model.num_timesteps, 0)
+    t0 = time.time()
+    if remaining > 0:
+        model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="run",
+                    reset_num_timesteps=not ckpts, progress_bar=False)  # fmt: skip
+    wall = time.time() - t0
+    model.save(str(run_dir / "final_model"))
+    if isinstance(model.get_env(), VecNormalize):
+        model.get_env().save(str(run_dir / "final_vecnormalize.pkl"))
+    with open(run_dir / "train_log.yml", "a") as fh:
+        record = {"timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1),
+                  "steps_per_second": round(remaining / max(wall, 1e-9), 1)}  # fmt: skip
+        yaml.safe_dump([record], fh)
+    print(f"trained {remaining} steps in {wall:.0f} s -> {run_dir}")
+    return run_dir
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="Train PPO/SAC on the jumping environments.")
+    ap.add_argument("--env", default="Jump-v0", help="config name in the hyperparams YAML")
+    ap.add_argument("--algo", default="ppo", choices=ALGOS)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--timesteps", type=int, default=None)
+    ap.add_argument("--n-envs", type=int, default=None)
+    ap.add_argument("--eval-freq", type=int, default=10000, help="env steps between evals")
+    ap.add_argument("--eval-episodes", type=int, default=5)
+    ap.add_argument("--runs", type=Path, default=Path("runs"))
+    ap.add_argument("--resume", type=Path, default=None, help="run folder to continue")
+    ap.add_argument("--no-progress", action="store_true")
+    args = ap.parse_args(argv)
+    train(args.env, args.algo, args.seed, args.timesteps, args.runs, args.eval_freq,
+          args.eval_episodes, not args.no_progress, args.resume, args.n_envs)  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    np.set_printoptions(precision=4)
+    raise SystemExit(main())
