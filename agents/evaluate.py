@@ -58,12 +58,12 @@ def _make_env(cfg: dict, **extra):
     import gymnasium as gym
 
     import envs  # noqa: F401
-    from agents.scoring import ScoreWrapper
+    from agents.scoring import ScoreWrapper, rescale_action
 
     kwargs = dict(cfg["hyperparams"].get("env_kwargs") or {})
     kwargs.update(extra)
     # The same action rescaling as in training (agents.train.make_env).
-    return gym.wrappers.RescaleAction(ScoreWrapper(gym.make(cfg["env_id"], **kwargs)), -1.0, 1.0)
+    return rescale_action(ScoreWrapper(gym.make(cfg["env_id"], **kwargs)))
 
 
 def run_episode(model, norm, env, seed: int, record: bool = False) -> dict[str, Any]:

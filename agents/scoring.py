@@ -14,6 +14,7 @@ from functools import lru_cache
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 
 from optimal.rod import optimal_apex_height
 
@@ -68,3 +69,10 @@ class ScoreWrapper(gym.Wrapper):
             info["fraction_of_optimal"] = height / self._optimum if ok else (0.0 if
                                           self._optimum else None)  # fmt: skip
         return obs, reward, terminated, truncated, info
+
+
+def rescale_action(env: gym.Env) -> gym.Env:
+    """The env's [0, 1] actions seen as [-1, 1] (float32 bounds, no precision warning)."""
+    shape = env.action_space.shape
+    lo, hi = np.full(shape, -1.0, np.float32), np.full(shape, 1.0, np.float32)
+    return gym.wrappers.RescaleAction(env, lo, hi)

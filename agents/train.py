@@ -54,12 +54,12 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int):
         from stable_baselines3.common.monitor import Monitor
 
         import envs  # noqa: F401
-        from agents.scoring import ScoreWrapper
+        from agents.scoring import ScoreWrapper, rescale_action
 
         env = ScoreWrapper(gym.make(env_id, **env_kwargs))
         # Policies act in [-1, 1] (SB3's Gaussian/tanh policies are centred on 0); the env's
         # [0, 1] excitations/torques are the affine image, so a fresh policy pushes at 50 %.
-        env = gym.wrappers.RescaleAction(env, -1.0, 1.0)
+        env = rescale_action(env)
         env = Monitor(env, info_keywords=("height", "fraction_of_optimal"))
         env.reset(seed=seed + rank)
         env.action_space.seed(seed + rank)

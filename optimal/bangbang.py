@@ -13,7 +13,8 @@ step, so the objective is continuous in the parameters.
 
 Solver, per start (seeded): CMA-ES (``cma``) with one interval per muscle (16 parameters), then
 CMA-ES with two intervals (32) started from that result, then a Powell polish
-(``scipy.optimize.minimize``).  Objective evaluations run on a process pool (both cores).  A
+(``scipy.optimize.minimize``); finally a longer, tighter Powell polish of the best
+start.  Objective evaluations run on a process pool (both cores).  A
 checkpoint file is written after every CMA generation and every finished phase, so
 ``--resume`` continues an interrupted solve.  The result is deterministic for a seed.
 
@@ -108,6 +109,7 @@ class SolverSettings:
     cma_evals_2: int = 1500
     sigma0: float = 0.2
     powell_evals: int = 800
+    polish_evals: int = 1500
     physics_dt: float = PHYSICS_DT_S
 
 
@@ -126,6 +128,7 @@ class SolveState:
     done: list[StartResult] = field(default_factory=list)
     current: dict[str, Any] | None = None
     evaluations: int = 0
+    polished: StartResult | None = None
 
 
 def _initial_guess(rng: np.random.Generator) -> np.ndarray:
@@ -178,7 +181,7 @@ def _run_cma(pool, state: SolveState, ckpt: Path, x0, intervals, budget, seed, p
     return np.asarray(es.result.xbest), -es.result.fbest
 
 
-def _run_powell(pool, state: SolveState, x0, intervals, budget, posture):
+def _run_powell(pool, state: SolveState, x0, intervals, budget, posture, xtol=1e-4):
     """Powell polish of the switch times that exist (empty intervals stay empty)."""
     from scipy.optimize import minimize
 
@@ -202,8 +205,8 @@ def _run_powell(pool, state: SolveState, x0, intervals, budget, posture):
         return _objective((full(z), intervals, posture))
 
     z0 = base[active]
-    res = minimize(f, z0, method="Powell", options={"maxfev": budget, "xtol": 1e-4,
-                                                   "ftol": 1e-8})  # fmt: skip
+    res = minimize(f, z0, method="Powell", options={"maxfev": budget, "xtol": xtol,
+                                                   "ftol": 1e-10})  # fmt: skip
     state.evaluations += count[0]
     return full(res.x), -float(res.fun)
 
@@ -246,6 +249,16 @@ def solve(settings: SolverSettings, checkpoint: Path, resume: bool = False,
             state.done.append(StartResult(seed, [float(v) for v in x], float(h),
                                           state.evaluations - cur["evals0"], wall))  # fmt: skip
             state.current = None
+            _save(state, checkpoint)
+        if state.polished is None and settings.polish_evals > 0:
+            best = max(state.done, key=lambda r: r.jump_height)
+            log(f"final polish of the best start (Powell, {settings.polish_evals} evaluations)")
+            x, h = _run_powell(pool, state, best.x, 2, settings.polish_evals, settings.posture,
+                               xtol=1e-6)  # fmt: skip
+            if h < best.jump_height:
+                x, h = np.asarray(best.x), best.jump_height
+            state.polished = StartResult(best.seed, [float(v) for v in x], float(h), 0, 0.0)
+            log(f"  polished: {h * 100:.3f} cm")
             _save(state, checkpoint)
     return state
 
@@ -333,7 +346,7 @@ def trimmed_switches(schedule: SwitchSchedule, lift_off_time: float) -> dict[str
 
 
 def write_reference(state: SolveState, path: Path | None = None) -> Reference:
-    best = max(state.done, key=lambda r: r.jump_height)
+    best = state.polished or max(state.done, key=lambda r: r.jump_height)
     schedule = params_to_schedule(np.asarray(best.x), 2)
     tr = simulate(schedule, posture=state.settings.posture, physics_dt=state.settings.physics_dt)
     figs = trajectory_figures(tr)
@@ -402,6 +415,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--cma-evals", type=int, default=1500, help="per CMA-ES phase")
     ap.add_argument("--powell-evals", type=int, default=800)
+    ap.add_argument("--polish-evals", type=int, default=1500, help="final Powell of the best")
     ap.add_argument("--checkpoint", type=Path, default=None)
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--out", type=Path, default=None, help="reference JSON to write")
@@ -409,6 +423,7 @@ def main(argv: list[str] | None = None) -> int:
     settings = SolverSettings(
         posture=args.posture, starts=args.starts, seed=args.seed, workers=args.workers,
         cma_evals_1=args.cma_evals, cma_evals_2=args.cma_evals, powell_evals=args.powell_evals,
+        polish_evals=args.polish_evals,
     )  # fmt: skip
     ckpt = args.checkpoint or Path("runs/bangbang") / f"{args.posture}.ckpt"
     ckpt.parent.mkdir(parents=True, exist_ok=True)

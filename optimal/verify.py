@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from envs.jumper.body import GRAVITY, PANDY_BODY
-from envs.jumper.muscle_params import MUSCLES
+from envs.jumper.muscle_params import MUSCLES, PANDY_MUSCLES
 from envs.jumper.sim import SwitchSchedule, chain_points, simulate
 from optimal.bangbang import jump_height, load_reference, replay
 
@@ -53,7 +53,7 @@ def perturbation_cases(sw: dict, lift_off: float):
         for i, iv in enumerate(ivs):
             for j in (0, 1):
                 t = iv[j]
-                at_lift_off = j == 1 and abs(t - lift_off) < 1e-9
+                at_lift_off = j == 1 and abs(t - lift_off) <= 1e-5
                 for d in PERTURBATIONS_S:
                     new = t + d
                     if new < 0 or (j == 0 and new >= iv[1]) or (j == 1 and new <= iv[0]):
@@ -142,14 +142,14 @@ def _figures(tr, ref, out: Path, stem: str) -> list[str]:
     fig.savefig(out / names[-1], dpi=90)
     plt.close(fig)
     # Fig. 8: excitations and muscle forces
-    f0 = np.array([4235, 2370, 3590, 1400, 5400, 930, 2350, 2650], float)
+    f0 = np.asarray(PANDY_MUSCLES.F0_N)  # Table 1
     fig, ax = plt.subplots(8, 1, figsize=(7, 10), sharex=True)
     for m, name in enumerate(MUSCLES):
         ax[m].fill_between(t, 0, tr.excitation[:, m], step="pre", color="0.8", label="u")
         ax[m].plot(t, tr.activation[:, m], color="C1", lw=1, label="a")
-        ax[m].plot(t, tr.tendon_force[:, m] / f0, color="C0", label="F/F0")
+        ax[m].plot(t, tr.tendon_force[:, m] / f0[m], color="C0", label="F/F0")
         ax[m].set_ylabel(name, rotation=0, ha="right")
-        ax[m].set_ylim(-0.05, max(1.1, float(np.max(tr.tendon_force[:, m] / f0)) + 0.05))
+        ax[m].set_ylim(-0.05, max(1.1, float(np.max(tr.tendon_force[:, m] / f0[m])) + 0.05))
     ax[0].legend(ncol=3, fontsize=7, loc="upper left")
     ax[-1].set_xlabel("time (s)")
     fig.suptitle("Excitation u (grey), activation a, tendon force / F0 (Table 1 F0)")
@@ -212,7 +212,8 @@ def main(argv: list[str] | None = None) -> int:
     dip = float(fy[first_40].min())
     onsets = excitation_onsets(sw)
     order = sorted((v, k) for k, v in onsets.items() if k in EXTENSORS)
-    on_till_lo = [k for k in EXTENSORS if sw.get(k) and abs(sw[k][-1][1] - lift_off) < 1e-9]
+    on_till_lo = [k for k in EXTENSORS
+                  if sw.get(k) and abs(sw[k][-1][1] - lift_off) <= ref.physics_dt]  # fmt: skip
     figs = _figures(tr, ref, args.out, f"Jump-v0-{args.posture}")
 
     lines = [

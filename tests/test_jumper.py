@@ -282,3 +282,12 @@ def test_bad_arguments_and_options_raise():
         env.reset(options={"angles": (90, 90, 90)})
     _obs, _ = env.reset(options={"joint_angles_deg": (100.0, 110.0, 100.0)})
     assert np.degrees(env.sim.joint_angles) == pytest.approx([100.0, 110.0, 100.0], abs=1e-6)
+
+
+def test_static_hold_ground_reaction_is_body_weight_from_the_first_step():
+    sim = JumperSimulator(5e-4)
+    u = sim.reset(posture_angles("squat"))
+    weight = sim.total_mass * GRAVITY
+    for _ in range(20):
+        sim.step(u)
+        assert sim.grf[1] == pytest.approx(weight, rel=1e-3)

@@ -3,7 +3,7 @@
 # e.g. Pendulum-v1 / BipedalWalker-v3) and were adapted to short, undiscounted episodes; every
 # change is commented.
 RodJump-v0:
-  n_timesteps: 100000
+  n_timesteps: 200000
   n_envs: 4
   policy: MlpPolicy
   n_steps: 512            # 4 x 512 = 2048 samples per update (zoo default)

@@ -52,6 +52,11 @@ _STATE_FIELDS = (
 # ---------------------------------------------------------------- solver settings (SI units)
 SOLVER_ITERATIONS = 60  # enough for joint gaps << 0.1 mm (tests/test_jumper.py)
 JOINT_ERROR_BIAS = 0.0  # correct all positional joint error at every step (no drift)
+# The stop sits this far inside the flat-foot angle so that it is engaged from the first step
+# (exactly at its limit pymunk leaves it inactive for a step: the foot sagged and the vertical
+# ground reaction read 0.58 body weights in the first step of a static hold).
+HEEL_STOP_PRELOAD_RAD = 1e-6
+PRIME_STEPS = 30  # undone solver steps at reset that converge the warm start (_prime_solver)
 # The heel stop is unilateral; pymunk switches it off when exactly at the limit, so it keeps
 # 0.18 % of its penetration per second (pymunk's default rate) to stay engaged while flat.
 HEEL_STOP_ERROR_BIAS = 0.9**60
@@ -289,6 +294,7 @@ class JumperSimulator:
         self.static = so
         self.static_excitation = np.asarray(so.excitations, dtype=float).copy()
         self._build_space(phi)
+        self._prime_solver()
         self.time = 0.0
         self.on_ground = True
         self.lift_off_time: float | None = None
@@ -331,7 +337,8 @@ class JumperSimulator:
                                 (-bp.com_from_distal_m[0], 0.0))  # fmt: skip
         toe.error_bias, toe.max_bias, toe.collide_bodies = JOINT_ERROR_BIAS, math.inf, False
         # Foot angle phi0 <= 146 deg (theta1 >= 34 deg): the heel cannot go below the floor.
-        heel = pymunk.RotaryLimitJoint(space.static_body, bodies[0], 0.0, bp.foot_flat_phi0_rad)
+        heel = pymunk.RotaryLimitJoint(space.static_body, bodies[0], 0.0,
+                                       bp.foot_flat_phi0_rad - HEEL_STOP_PRELOAD_RAD)  # fmt: skip
         heel.error_bias, heel.max_bias = HEEL_STOP_ERROR_BIAS, math.inf
         space.add(*joints, toe, heel)
         self.space, self.bodies, self.joints = space, bodies, joints
@@ -347,6 +354,25 @@ class JumperSimulator:
         self.grf = np.zeros(2)
         self._q = np.zeros(3)
         self._qd = np.zeros(3)
+
+    def _prime_solver(self) -> None:
+        """Converge the joint solver's warm-start impulses on the static squat.
+
+        pymunk warm-starts each step from the previous step's impulses; a fresh Space starts
+        from zero, and its first steps under-load the joints (the vertical ground reaction
+        swung between 0.91 and 1.12 body weights over the first steps of a static hold).
+        PRIME_STEPS steps under the static muscle moments, each undone afterwards, leave the
+        impulses at their equilibrium values and the bodies where they were: the first step
+        of a hold then reads 1.000 body weights.
+        """
+        torques = moments_to_segment_torques(self.muscles.moments * N_LEGS, np.zeros(4))
+        saved = [(b.position, b.velocity, b.angle, b.angular_velocity) for b in self.bodies]
+        for _ in range(PRIME_STEPS):
+            for b, tq in zip(self.bodies, torques, strict=True):
+                b.torque = float(tq)
+            self.space.step(self.physics_dt)
+            for b, (p, v, a, w) in zip(self.bodies, saved, strict=True):
+                b.position, b.velocity, b.angle, b.angular_velocity = p, v, a, w
 
     def __getstate__(self) -> dict:
         # pymunk does not pickle its solver's warm-start impulses, so a pickled Space continues
