@@ -52,6 +52,38 @@ def table(records: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def export_pretrained(records: list[dict], out: Path = Path("agents/pretrained"),
+                      episodes: int = 5) -> list[Path]:  # fmt: skip
+    """Copy the best run of each (env, algo) into ``agents/pretrained/<env>-<algo>/``.
+
+    The folder holds ``model.zip`` (the run's best model), ``vecnormalize.pkl``,
+    ``config.yml`` and ``evaluation.json`` (the deterministic evaluation it reproduces).
+    """
+    import shutil
+
+    best: dict[tuple[str, str], dict] = {}
+    for r in records:
+        if r["config"] != r["env_id"]:
+            continue  # only the default configurations are shipped
+        key = (r["env_id"], r["algo"])
+        if key not in best or r["fraction_of_optimal"] > best[key]["fraction_of_optimal"]:
+            best[key] = r
+    written = []
+    for (env_id, algo), r in sorted(best.items()):
+        src, dst = Path(r["run_dir"]), out / f"{env_id}-{algo}"
+        dst.mkdir(parents=True, exist_ok=True)
+        shutil.copy(src / "best_model.zip", dst / "model.zip")
+        if (src / "vecnormalize.pkl").exists():
+            shutil.copy(src / "vecnormalize.pkl", dst / "vecnormalize.pkl")
+        shutil.copy(src / "config.yml", dst / "config.yml")
+        ev = evaluate(dst, episodes, seed=0)
+        ev.update(eval_seed=0, source_run=str(src), model_dir=str(dst))
+        (dst / "evaluation.json").write_text(json.dumps(ev, indent=1))
+        written.append(dst)
+        print(f"exported {dst}: {ev['height_mean']:.4f} m, {ev['fraction_of_optimal_mean']}")
+    return written
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--configs", nargs="+", default=["RodJump-v0"])
@@ -61,10 +93,36 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=10)
     ap.add_argument("--out", type=Path, default=Path("runs/benchmarks"))
     ap.add_argument("--runs", type=Path, default=Path("runs"))
+    ap.add_argument(
+        "--export",
+        action="store_true",
+        help="only copy the best recorded run of each env/algo to agents/pretrained",
+    )
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     results = args.out / "results.json"
     records = json.loads(results.read_text()) if results.exists() else []
+    machine = f"{platform.machine()} {platform.processor() or ''}".strip() + " 2-core"
+    if args.export:
+        export_pretrained(records)
+        return 0
+    if args.record:
+        # An existing (e.g. resumed) run: evaluate it and replace its record.
+        run_dir = args.record
+        meta = yaml.safe_load((run_dir / "config.yml").read_text())
+        log = yaml.safe_load((run_dir / "train_log.yml").read_text())
+        ev = evaluate(run_dir, args.episodes, seed=1000)
+        rec = {"env_id": ev["env_id"], "config": meta["config_name"], "algo": meta["algo"],
+               "seed": meta["seed"], "timesteps": int(log[-1]["timesteps"]),
+               "wall_time_s": round(sum(x["wall_time_s"] for x in log), 1),
+               "jump_height": ev["height_mean"],
+               "fraction_of_optimal": ev["fraction_of_optimal_mean"],
+               "run_dir": str(run_dir), "machine": machine}  # fmt: skip
+        records = [r for r in records if r["run_dir"] != str(run_dir)] + [rec]
+        results.write_text(json.dumps(records, indent=1))
+        (args.out / "results.md").write_text(table(records))
+        print(json.dumps(rec))
+        return 0
     machine = f"{platform.machine()} {platform.processor() or ''}".strip() + " 2-core"
     for config in args.configs:
         for algo in args.algos:

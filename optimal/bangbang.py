@@ -212,9 +212,16 @@ def _run_powell(pool, state: SolveState, x0, intervals, budget, posture, xtol=1e
 
 
 def solve(settings: SolverSettings, checkpoint: Path, resume: bool = False,
-          log=print) -> SolveState:  # fmt: skip
-    """Multi-start solve; returns the state with every start's result."""
+          log=print, repolish: bool = False) -> SolveState:  # fmt: skip
+    """Multi-start solve; returns the state with every start's result.
+
+    ``repolish`` (with ``resume``) polishes the previously polished optimum once more.
+    """
     state = _load(checkpoint) if resume and checkpoint.exists() else SolveState(settings)
+    prior = state.polished if repolish else None
+    if repolish:
+        state.polished = None
+        state.settings.polish_evals = settings.polish_evals
     settings = state.settings
     ctx = mp.get_context("fork" if sys.platform != "win32" else "spawn")
     with ctx.Pool(settings.workers) as pool:
@@ -251,7 +258,7 @@ def solve(settings: SolverSettings, checkpoint: Path, resume: bool = False,
             state.current = None
             _save(state, checkpoint)
         if state.polished is None and settings.polish_evals > 0:
-            best = max(state.done, key=lambda r: r.jump_height)
+            best = prior or max(state.done, key=lambda r: r.jump_height)
             log(f"final polish of the best start (Powell, {settings.polish_evals} evaluations)")
             x, h = _run_powell(pool, state, best.x, 2, settings.polish_evals, settings.posture,
                                xtol=1e-6)  # fmt: skip
@@ -418,6 +425,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--polish-evals", type=int, default=1500, help="final Powell of the best")
     ap.add_argument("--checkpoint", type=Path, default=None)
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument(
+        "--repolish",
+        action="store_true",
+        help="with --resume: polish the previous optimum again (--polish-evals)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="reference JSON to write")
     args = ap.parse_args(argv)
     settings = SolverSettings(
@@ -428,7 +440,7 @@ def main(argv: list[str] | None = None) -> int:
     ckpt = args.checkpoint or Path("runs/bangbang") / f"{args.posture}.ckpt"
     ckpt.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
-    state = solve(settings, ckpt, resume=args.resume,
+    state = solve(settings, ckpt, resume=args.resume, repolish=args.repolish,
                   log=lambda s: print(f"[{time.time() - t0:7.1f} s] {s}", flush=True))  # fmt: skip
     wall = time.time() - t0
     ref = write_reference(state, args.out)

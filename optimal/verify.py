@@ -104,10 +104,18 @@ def _figures(tr, ref, out: Path, stem: str) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
+    import dataclasses
+
     import matplotlib.pyplot as plt
 
     from envs.jumper.body import joint_angles
 
+    # Stance and the first 50 ms of flight: later, with no joint limits and the muscles off,
+    # the limbs fold freely (the episode ends at the apex anyway).
+    keep = tr.time <= tr.lift_off_time + 0.05
+    tr = dataclasses.replace(tr, **{f: getattr(tr, f)[keep] for f in (
+        "time", "phi", "phi_dot", "com", "com_velocity", "grf", "activation", "tendon_force",
+        "excitation")})  # fmt: skip
     names = []
     t = tr.time
     weight = sum(PANDY_BODY.mass_kg) * GRAVITY
