@@ -94,6 +94,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("runs/benchmarks"))
     ap.add_argument("--runs", type=Path, default=Path("runs"))
     ap.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        help="evaluate this existing run folder and (re)place its record",
+    )
+    ap.add_argument(
         "--export",
         action="store_true",
         help="only copy the best recorded run of each env/algo to agents/pretrained",

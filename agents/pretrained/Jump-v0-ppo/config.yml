@@ -1,0 +1,27 @@
+config_name: Jump-v0
+env_id: Jump-v0
+algo: ppo
+seed: 0
+timesteps: 300000
+hyperparams:
+  n_timesteps: 2000000
+  n_envs: 4
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 256
+  gamma: 0.999
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 0.0003
+  clip_range: 0.2
+  normalize: true
+  policy_kwargs:
+    net_arch:
+    - 128
+    - 128
+    log_std_init: -0.5
+  env_kwargs: {}
+  base_env: Jump-v0
+git_revision: 64a499599a9d183679e58e0d3d00513c10506a80 (dirty)
+command: python -m agents.train --env Jump-v0 --algo ppo --seed 0 --timesteps 300000
