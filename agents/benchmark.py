@@ -143,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
                        "jump_height": ev["height_mean"],
                        "fraction_of_optimal": ev["fraction_of_optimal_mean"],
                        "run_dir": str(run_dir), "machine": machine}  # fmt: skip
+                # Re-read before writing: another benchmark may have added records meanwhile.
+                records = json.loads(results.read_text()) if results.exists() else []
                 records.append(rec)
                 results.write_text(json.dumps(records, indent=1))
                 (args.out / "results.md").write_text(table(records))

@@ -1,8 +1,8 @@
 config_name: Jump-v0
 env_id: Jump-v0
 algo: ppo
-seed: 0
-timesteps: 300000
+seed: 1
+timesteps: 800000
 hyperparams:
   n_timesteps: 2000000
   n_envs: 4
@@ -23,5 +23,5 @@ hyperparams:
     log_std_init: -0.5
   env_kwargs: {}
   base_env: Jump-v0
-git_revision: 64a499599a9d183679e58e0d3d00513c10506a80 (dirty)
-command: python -m agents.train --env Jump-v0 --algo ppo --seed 0 --timesteps 300000
+git_revision: 4d6eb7a6b8355a33b31ba7f0b102e0d60664dd0a
+command: python -m agents.train --env Jump-v0 --algo ppo --seed 1 --timesteps 800000
