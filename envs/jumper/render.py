@@ -8,9 +8,10 @@ between two points offset from the segments it spans (front/back of the limb).
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
+
+from envs._pygame import PygameCanvas
 
 WIDTH, HEIGHT = 400, 480
 SCALE = 230.0  # px per m
@@ -28,24 +29,11 @@ _MUSCLE_LINES = {
 _OFFSET_M = 0.03
 
 
-class JumperRenderer:
+class JumperRenderer(PygameCanvas):
     """Draws a :class:`envs.jumper.sim.JumperSimulator` state."""
 
     def __init__(self, human: bool = False, fps: int = 50) -> None:
-        if not human:
-            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-        import pygame
-
-        self.pg = pygame
-        pygame.display.init()
-        pygame.font.init()
-        self.human = human
-        self.fps = fps
-        if human:
-            self.screen = pygame.display.set_mode((WIDTH, HEIGHT))
-            self.clock = pygame.time.Clock()
-        self.surface = pygame.Surface((WIDTH, HEIGHT))
-        self.font = pygame.font.Font(None, 20)
+        super().__init__(WIDTH, HEIGHT, human, fps)
 
     def _px(self, p) -> tuple[int, int]:
         return int(WIDTH * 0.6 + p[0] * SCALE), int(HEIGHT * 0.92 - p[1] * SCALE)
@@ -88,13 +76,4 @@ class JumperRenderer:
             pg.draw.line(surf, (230, 120, 20), self._px(pts[0]), self._px(tip), 3)
         text = f"t {sim.time:5.3f} s  {sim.phase}  H {sim.height_function():.3f} m"
         surf.blit(self.font.render(text, True, (0, 0, 0)), (8, 8))
-        if self.human:
-            self.screen.blit(surf, (0, 0))
-            pg.event.pump()
-            pg.display.flip()
-            self.clock.tick(self.fps)
-        return np.transpose(pg.surfarray.array3d(surf), (1, 0, 2)).copy()
-
-    def close(self) -> None:
-        if self.human:
-            self.pg.display.quit()
+        return self.present()

@@ -3,37 +3,24 @@
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
+from envs._pygame import PygameCanvas
 from envs.rod.params import RodParameters
 from envs.rod.sim import RodState
 
 WIDTH, HEIGHT = 480, 480
 
 
-class RodRenderer:
+class RodRenderer(PygameCanvas):
     """Draws the rod, the ground, a torque gauge and the COM height marker."""
 
     def __init__(self, params: RodParameters, human: bool = False, fps: int = 50) -> None:
-        if not human:
-            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-        import pygame
-
-        self.pg = pygame
-        pygame.display.init()  # no audio: pygame.init() would open the sound device
-        pygame.font.init()
-        self.human = human
-        self.fps = fps
+        super().__init__(WIDTH, HEIGHT, human, fps)
         self.params = params
-        if human:
-            self.screen = pygame.display.set_mode((WIDTH, HEIGHT))
-            self.clock = pygame.time.Clock()
-        self.surface = pygame.Surface((WIDTH, HEIGHT))
         # Metres to pixels: show the rod standing, plus room for its flight.
         self.scale = HEIGHT / (2.2 * params.length)
-        self.font = pygame.font.Font(None, 20)
 
     def _px(self, x: float, y: float) -> tuple[int, int]:
         return int(WIDTH * 0.3 + x * self.scale), int(HEIGHT * 0.9 - y * self.scale)
@@ -60,13 +47,4 @@ class RodRenderer:
             )
         label = self.font.render(f"torque {frac:4.2f}   H {height_fn:5.3f} m", True, (0, 0, 0))
         surf.blit(label, (140, 8))
-        if self.human:
-            self.screen.blit(surf, (0, 0))
-            pg.event.pump()
-            pg.display.flip()
-            self.clock.tick(self.fps)
-        return np.transpose(pg.surfarray.array3d(surf), (1, 0, 2)).copy()
-
-    def close(self) -> None:
-        if self.human:
-            self.pg.display.quit()
+        return self.present()
