@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from envs.jumper.body import GRAVITY, PANDY_BODY
 from envs.jumper.muscle_params import MUSCLES
 from envs.jumper.sim import JumperSimulator, SwitchSchedule, Trajectory, simulate
 
@@ -330,7 +331,7 @@ def load_reference(
 
 def trajectory_figures(tr: Trajectory) -> dict[str, float]:
     """Figures of a jump that the reference states."""
-    weight = sum(JumperSimulator(PHYSICS_DT_S).mass) * 9.81
+    weight = sum(PANDY_BODY.mass_kg) * GRAVITY
     stance = tr.time <= (tr.lift_off_time or tr.time[-1]) + 1e-12
     return {
         "jump_height": float(tr.jump_height),

@@ -28,7 +28,7 @@ import numpy as np
 
 from envs.jumper.body import GRAVITY, PANDY_BODY
 from envs.jumper.muscle_params import MUSCLES, PANDY_MUSCLES
-from envs.jumper.sim import SwitchSchedule, chain_points, simulate
+from envs.jumper.sim import SwitchSchedule, chain_points, com_position, simulate
 from optimal.bangbang import jump_height, load_reference, replay
 
 PERTURBATIONS_S = (-0.010, -0.005, -0.002, 0.002, 0.005, 0.010)
@@ -108,8 +108,6 @@ def _figures(tr, ref, out: Path, stem: str) -> list[str]:
 
     import matplotlib.pyplot as plt
 
-    from envs.jumper.body import joint_angles
-
     # Stance and the first 50 ms of flight: later, with no joint limits and the muscles off,
     # the limbs fold freely (the episode ends at the apex anyway).
     keep = tr.time <= tr.lift_off_time + 0.05
@@ -169,10 +167,8 @@ def _figures(tr, ref, out: Path, stem: str) -> list[str]:
     fig, ax = plt.subplots(figsize=(7, 4))
     idx = np.linspace(0, len(t) - 1, 12).astype(int)
     for n, k in enumerate(idx):
-        pts = chain_points(tr.phi[k]) + (tr.com[k] - _chain_com(tr.phi[k]))
+        pts = chain_points(tr.phi[k]) + (tr.com[k] - com_position(tr.phi[k]))
         ax.plot(pts[:, 0] + 0.45 * n, pts[:, 1], "-o", ms=2, color=f"C{n % 10}")
-        ja = np.degrees(joint_angles(tr.phi[k]))
-        del ja
     ax.axhline(0, color="k", lw=0.5)
     ax.set_aspect("equal")
     ax.set_title("stick figures, equally spaced in time (shifted right)")
@@ -182,12 +178,6 @@ def _figures(tr, ref, out: Path, stem: str) -> list[str]:
     fig.savefig(out / names[-1], dpi=90)
     plt.close(fig)
     return names
-
-
-def _chain_com(phi):
-    from envs.jumper.sim import com_position
-
-    return com_position(phi)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -35,7 +35,14 @@ import pymunk.batch
 from numba import njit
 from pymunk._chipmunk_cffi import ffi, lib
 
-from envs.jumper.body import GRAVITY, PANDY_BODY, BodyParameters, segment_directions
+from envs.jumper.body import (
+    GRAVITY,
+    PANDY_BODY,
+    BodyParameters,
+    joint_angles,
+    joint_velocities,
+    segment_directions,
+)
 from envs.jumper.muscle_params import MUSCLES, N_LEGS, PANDY_MUSCLES, MuscleParameters
 from envs.jumper.muscles import MuscleSet, step_kernel
 from envs.jumper.static import static_optimization
@@ -450,13 +457,11 @@ class JumperSimulator:
 
     @property
     def joint_angles(self) -> np.ndarray:
-        p = self.phi
-        return np.array([math.pi - p[0] + p[1], math.pi - p[2] + p[1], math.pi + p[3] - p[2]])
+        return joint_angles(self.phi)
 
     @property
     def joint_velocities(self) -> np.ndarray:
-        w = self.phi_dot
-        return np.array([w[1] - w[0], w[1] - w[2], w[3] - w[2]])
+        return joint_velocities(self.phi_dot)
 
     @property
     def phase(self) -> str:
