@@ -63,14 +63,15 @@ def test_standing_com_height_is_the_weighted_segment_sum():
 def test_impulse_momentum_over_the_stance(jump):
     mass = sum(PANDY_BODY.mass_kg)
     dt = np.diff(np.concatenate([[0.0], jump.time]))
-    stance = jump.time <= jump.lift_off_time + 1e-12
+    stance = ~jump.in_flight
     impulse = np.sum((jump.grf[stance, 1] - mass * GRAVITY) * dt[stance])
     k = int(np.flatnonzero(stance)[-1])
     assert impulse == pytest.approx(mass * jump.com_velocity[k, 1], rel=5e-3)
 
 
 def test_height_function_is_constant_in_flight(jump):
-    flight = jump.time > jump.lift_off_time + 1e-9
+    flight = jump.in_flight
+    assert jump.time[flight][0] - 1.5 * 5e-4 < jump.lift_off_time <= jump.time[flight][0]
     vy = np.maximum(jump.com_velocity[flight, 1], 0.0)
     h = jump.com[flight, 1] + vy**2 / (2 * GRAVITY)
     rising = jump.com_velocity[flight, 1] > 0

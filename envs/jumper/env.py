@@ -8,6 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 from envs._common import check_action, check_dt_multiple, check_options
 from envs.jumper.body import GRAVITY
@@ -28,6 +29,28 @@ _LOW = np.concatenate([np.full(4, -2 * math.pi), np.full(4, -10.0), np.zeros(_N)
                        np.zeros(2), [-2.0], [-10.0, -10.0]]).astype(np.float32)  # fmt: skip
 _HIGH = np.concatenate([np.full(4, 3 * math.pi), np.full(4, 10.0), np.ones(_N), np.full(_N, 3.0),
                         np.ones(2), [3.0], [10.0, 10.0]]).astype(np.float32)  # fmt: skip
+
+
+@njit(cache=True)
+def _observation(rec, activation, tendon_force, f0, toe, flat, com_height, com_v, low, high,
+                 out):  # fmt: skip
+    """The observation vector (table in JumpEnv's docstring); non-finite entries become 0."""
+    n = activation.shape[0]
+    for i in range(4):
+        out[i] = rec[i, 0]
+        out[4 + i] = rec[i, 5] / ANGULAR_VELOCITY_SCALE
+    for m in range(n):
+        out[8 + m] = activation[m]
+        out[8 + n + m] = tendon_force[m] / f0[m]
+    out[8 + 2 * n] = 1.0 if toe else 0.0
+    out[9 + 2 * n] = 1.0 if flat else 0.0
+    out[10 + 2 * n] = com_height
+    out[11 + 2 * n] = com_v[0]
+    out[12 + 2 * n] = com_v[1]
+    for i in range(out.shape[0]):
+        if not math.isfinite(out[i]):
+            out[i] = 0.0
+        out[i] = min(max(out[i], low[i]), high[i])
 
 
 class JumpEnv(gym.Env):
@@ -144,7 +167,7 @@ class JumpEnv(gym.Env):
         self.sim.record_log = False  # the env pickles by replaying its own action log
         self._actions: list[np.ndarray] = []
         self._reset_q = None
-        self._f0 = self.sim.muscles.params.F0_N
+        self._f0 = np.asarray(self.sim.muscles.params.F0_N, dtype=float)
         self.static_excitation = self.sim.static_excitation.copy()
         self._renderer = None
         self._done = True
@@ -220,14 +243,11 @@ class JumpEnv(gym.Env):
     # ------------------------------------------------------------------ helpers
     def _obs(self) -> np.ndarray:
         s = self.sim
-        obs = np.concatenate([
-            s.phi, s.phi_dot / ANGULAR_VELOCITY_SCALE, s.muscles.state[0],
-            s.muscles.tendon_force / self._f0,
-            [1.0 if s.on_ground else 0.0, 1.0 if s.phase == "flat" else 0.0],
-            [s.com[1] - s.standing_com_height], s.com_velocity,
-        ])  # fmt: skip
-        obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
-        return np.clip(obs, _LOW, _HIGH).astype(np.float32)
+        obs = np.empty(_LOW.shape, dtype=np.float32)
+        _observation(s._rec, s.muscles.state[0], s.muscles.tendon_force, self._f0,
+                     s.on_ground, s.phase == "flat", s.com[1] - s.standing_com_height,
+                     s.com_velocity, _LOW, _HIGH, obs)  # fmt: skip
+        return obs
 
     def _info(self) -> dict[str, Any]:
         s = self.sim
@@ -262,10 +282,7 @@ class JumpEnv(gym.Env):
     def _advance(self, u: np.ndarray) -> bool:
         """Run the physics steps of one control step; True if the episode has ended."""
         sim = self.sim
-        for _ in range(self.n_substeps):
-            sim.step(u)
-            if sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed()):
-                break
+        sim.run(u, n_steps=self.n_substeps)  # stops early at the apex, a collapse, a failure
         sim.check_failure()
         return sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed())
 

@@ -29,10 +29,11 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
+import llvmlite.binding as llvm
 import numpy as np
 import pymunk
 import pymunk.batch
-from numba import njit
+from numba import njit, types
 from pymunk._chipmunk_cffi import ffi, lib
 
 from envs.jumper.body import (
@@ -154,8 +155,78 @@ def moments_to_segment_torques(moments: np.ndarray, out: np.ndarray) -> np.ndarr
 
 
 # ---------------------------------------------------------------- the substep hot path
-# Two numba calls per physics step replace ~40 small numpy operations: the glue, not the
-# physics, dominated the step (profiled with pyinstrument; scripts/bench_jump.py).
+# The whole physics-step loop runs in one numba function (_run_kernel): muscles, joint torques,
+# Chipmunk's step, the state read and the ground reaction, with Chipmunk's C functions called
+# through ctypes handles.  From Python the glue cost more than the physics (~20 us per step
+# against ~9 us of muscle and solver work; pyinstrument, scripts/bench_jump.py).
+if ffi.sizeof("void *") != 8:  # the declarations below pass pointers as 64-bit ints
+    raise ImportError("envs.jumper.sim needs a 64-bit platform")
+
+
+def _chipmunk_function(name: str, *argtypes) -> types.ExternalFunction:
+    """One of pymunk's compiled Chipmunk functions, declared for numba (returns void).
+
+    Its address is registered with LLVM under a private symbol name, so compiled code calls
+    it directly and numba can cache that code.  Pointers are passed as 64-bit integers, and a
+    ``cpVect`` argument by value as its two doubles: that is how the x86-64 System V and
+    AArch64 calling conventions pass a struct of two doubles (two floating-point registers);
+    ``_check_chipmunk_functions`` verifies it at import.
+    """
+    symbol = f"jumpenv_{name}"
+    llvm.add_symbol(symbol, int(ffi.cast("uintptr_t", ffi.addressof(lib, name))))
+    return types.ExternalFunction(symbol, types.void(*argtypes))
+
+
+_U64, _F64 = types.uint64, types.float64
+_cp_space_step = _chipmunk_function("cpSpaceStep", _U64, _F64)
+_cp_body_set_torque = _chipmunk_function("cpBodySetTorque", _U64, _F64)
+_cp_body_set_position = _chipmunk_function("cpBodySetPosition", _U64, _F64, _F64)
+_cp_body_set_velocity = _chipmunk_function("cpBodySetVelocity", _U64, _F64, _F64)
+_cp_space_each_body = _chipmunk_function("cpSpaceEachBody", _U64, _U64, _U64)
+
+
+def _address(cdata) -> int:
+    return int(ffi.cast("uintptr_t", cdata))
+
+
+_cp_body_set_angle = _chipmunk_function("cpBodySetAngle", _U64, _F64)
+_cp_body_set_angular_velocity = _chipmunk_function("cpBodySetAngularVelocity", _U64, _F64)
+
+
+@njit(cache=True)
+def _prime_kernel(cspace, cbodies, saved, torques, dt, n_steps):
+    """``n_steps`` steps under constant torques, each undone (``saved`` as in ``_rec``)."""
+    for _ in range(n_steps):
+        for i in range(4):
+            _cp_body_set_torque(cbodies[i], torques[i])
+        _cp_space_step(cspace, dt)
+        for i in range(4):
+            _cp_body_set_position(cbodies[i], saved[i, 1], saved[i, 2])
+            _cp_body_set_velocity(cbodies[i], saved[i, 3], saved[i, 4])
+            _cp_body_set_angle(cbodies[i], saved[i, 0])
+            _cp_body_set_angular_velocity(cbodies[i], saved[i, 5])
+
+
+@njit(cache=True)
+def _set_body_state(cbody, x, y, vx, vy):
+    _cp_body_set_position(cbody, x, y)
+    _cp_body_set_velocity(cbody, vx, vy)
+
+
+def _check_chipmunk_functions() -> None:
+    """The by-value cpVect convention of _chipmunk_function, checked on a scratch body."""
+    body = pymunk.Body(1.0, 1.0)
+    _set_body_state(_address(body._body), 1.25, -2.5, 3.75, -5.0)
+    if tuple(body.position) != (1.25, -2.5) or tuple(body.velocity) != (3.75, -5.0):
+        raise RuntimeError(
+            "calling Chipmunk's cpBodySetPosition with a cpVect as two doubles does not work "
+            f"on this platform (got {tuple(body.position)}, {tuple(body.velocity)})"
+        )
+
+
+_check_chipmunk_functions()
+
+
 @njit(cache=True)
 def _muscle_torques_kernel(rec, mstate, u0, u1, ts, dt, ptab, sc, mout, work, q, qd, torques,
                            n_legs):  # fmt: skip
@@ -205,6 +276,124 @@ def _momentum_kernel(batch, rec, v_prev, mass, total_mass, dt, g, com, com_v, gr
     com_v[1] /= total_mass
     grf[0] = fx / dt
     grf[1] = fy / dt + total_mass * g
+
+
+@njit(cache=True)
+def _max_joint_gap(rec, anchors, on_ground):
+    """Largest anchor separation (m) of the ankle, knee, hip joints and the toe pin.
+
+    ``anchors`` (7,): positions along the segment axis, from the segment COM, of the proximal
+    ends of foot, shank, thigh (``[0:3]``) and of the distal ends of all four (``[3:7]``; the
+    foot's distal end is the toe).
+    """
+    worst = 0.0
+    for i in range(3):
+        ax = rec[i, 1] + anchors[i] * math.cos(rec[i, 0])
+        ay = rec[i, 2] + anchors[i] * math.sin(rec[i, 0])
+        bx = rec[i + 1, 1] + anchors[4 + i] * math.cos(rec[i + 1, 0])
+        by = rec[i + 1, 2] + anchors[4 + i] * math.sin(rec[i + 1, 0])
+        worst = max(worst, math.hypot(ax - bx, ay - by))
+    if on_ground:
+        tx = rec[0, 1] + anchors[3] * math.cos(rec[0, 0])
+        ty = rec[0, 2] + anchors[3] * math.sin(rec[0, 0])
+        worst = max(worst, math.hypot(tx, ty))
+    return worst
+
+
+@njit(cache=True)
+def _record_row(o, rec, com, com_v, grf, mstate, mout, u0):
+    """One row of ``_run_kernel``'s ``out``."""
+    n = mstate.shape[1]
+    for i in range(4):
+        for j in range(6):
+            o[6 * i + j] = rec[i, j]
+    o[24], o[25], o[26], o[27] = com[0], com[1], com_v[0], com_v[1]
+    o[28], o[29] = grf[0], grf[1]
+    for m in range(n):
+        o[30 + m] = mstate[0, m]
+        o[30 + n + m] = mout[4 * n + m]
+        o[30 + 2 * n + m] = u0[m]
+
+
+# _run_kernel's events (why it returned)
+RAN, LIFT_OFF, APEX, COLLAPSE, MUSCLE_FAILURE, NOT_FINITE, REALLOCATED, SPIN, GAP = range(9)
+# indices of the float status array shared by JumperSimulator and _run_kernel
+_S_TIME, _S_HEEL_OFF, _S_H_MAX, _S_N_PREV, _S_FX_PREV = range(5)
+_N_STATUS = 5
+N_RECORD = 4 * 6 + 2 + 2 + 2 + 3 * N_MUSCLES  # see _run_kernel's ``out``
+
+
+@njit(cache=True)
+def _run_kernel(n_steps, u0s, u1s, tss, cspace, cbodies, batch_iterator, batch_data,
+                batch_num, batch, batch_words, batch_ptr, on_ground, mstate, ptab, sc, mout,
+                work, q, qd, torques, n_legs, rec, v_prev, mass, total_mass, dt, g, com,
+                com_v, grf, flat_phi0, hip_com, collapse_hip_y, anchors, max_spin, max_gap,
+                status, out):  # fmt: skip
+    """Advance up to ``n_steps`` physics steps; returns (steps taken, event).
+
+    Inputs ``u0s, u1s, tss`` have one row per step or a single row used for every step.  It
+    stops early after a step that ends in an event: the ground reaction turned negative
+    (LIFT_OFF: the caller removes the toe pin), the flight apex, a collapse, a failure.
+    ``out`` (n_steps or 0 rows, N_RECORD) records each step: body records (24), COM (2), COM
+    velocity (2), ground reaction (2), activation (8), tendon force (8), excitation (8).
+    """
+    n = mstate.shape[1]
+    shift = -0.5 * g * dt * dt  # exact ballistic flight (module docstring)
+    for k in range(n_steps):
+        r = k if u0s.shape[0] > 1 else 0
+        u0 = u0s[r]
+        if _muscle_torques_kernel(rec, mstate, u0, u1s[r], tss[r], dt, ptab, sc, mout, work,
+                                  q, qd, torques, n_legs):  # fmt: skip
+            return k, MUSCLE_FAILURE
+        for i in range(4):
+            _cp_body_set_torque(cbodies[i], torques[i])
+        _cp_space_step(cspace, dt)
+        status[_S_TIME] += dt
+        batch_num[0] = 0
+        _cp_space_each_body(cspace, batch_iterator, batch_data)
+        if batch_words[1] != batch_ptr:  # pymunk reallocated its batch array
+            return k + 1, REALLOCATED
+        if not on_ground:
+            for i in range(4):
+                batch[i, 2] += shift
+                _cp_body_set_position(cbodies[i], batch[i, 1], batch[i, 2])
+        status[_S_N_PREV] = grf[1]
+        status[_S_FX_PREV] = grf[0]
+        _momentum_kernel(batch, rec, v_prev, mass, total_mass, dt, g, com, com_v, grf)
+        event = RAN
+        if on_ground:
+            if grf[1] < 0.0:
+                event = LIFT_OFF
+            else:
+                if status[_S_HEEL_OFF] < 0.0 and rec[0, 0] < flat_phi0:
+                    status[_S_HEEL_OFF] = status[_S_TIME]
+                h = com[1] + max(com_v[1], 0.0) ** 2 / (2.0 * g)
+                if h > status[_S_H_MAX]:
+                    status[_S_H_MAX] = h
+                hip_y = rec[3, 2] - hip_com * math.sin(rec[3, 0])
+                if hip_y < collapse_hip_y or not (0.0 < rec[3, 0] < math.pi):
+                    event = COLLAPSE
+        else:
+            grf[0] = grf[1] = 0.0
+            if com_v[1] <= 0.0:
+                event = APEX
+        finite = math.isfinite(grf[0]) and math.isfinite(grf[1])
+        spin = 0.0
+        for i in range(4):
+            spin = max(spin, abs(rec[i, 5]))
+            for j in range(5):
+                finite = finite and math.isfinite(rec[i, j])
+        if not (finite and math.isfinite(spin)):
+            event = NOT_FINITE
+        elif spin > max_spin:
+            event = SPIN
+        elif _max_joint_gap(rec, anchors, on_ground) > max_gap:
+            event = GAP
+        if out.shape[0] > 0:
+            _record_row(out[k], rec, com, com_v, grf, mstate, mout, u0)
+        if event != RAN:
+            return k + 1, event
+    return n_steps, RAN
 
 
 # ---------------------------------------------------------------- excitation schedules
@@ -271,8 +460,8 @@ class JumperSimulator:
         self.total_mass = float(self.mass.sum())
         self.standing_com_height = standing_com_height(body)
         self._torques = np.zeros(4)
-        self._no_switch = np.full(N_MUSCLES, self.physics_dt)
         self._static_cache: dict[bytes, object] = {}
+        self._build_space()
         self.record_log = True  # keep step inputs so that pickling can replay them
         self.reset(posture_angles(initial_posture))
 
@@ -300,12 +489,13 @@ class JumperSimulator:
         self.muscles.init_isometric(q, so.activations)
         self.static = so
         self.static_excitation = np.asarray(so.excitations, dtype=float).copy()
-        self._build_space(phi)
+        self._place(phi)
         self._prime_solver()
-        self.time = 0.0
+        self._status = np.zeros(_N_STATUS)  # time, heel-off time, max H on the ground, ...
+        self._status[_S_HEEL_OFF] = -1.0
         self.on_ground = True
-        self.lift_off_time: float | None = None
-        self.heel_off_time: float | None = None
+        self.lift_off_time: float | None = None  # interpolated: the reaction crosses zero
+        self.lift_off_step_end: float | None = None  # end of the step that left the ground
         self.failure: str | None = None
         self.flight_height: float | None = None
         self.initial_joint_angles = q.copy()
@@ -313,9 +503,11 @@ class JumperSimulator:
         self._read_state()
         self.grf[:] = (0.0, self.total_mass * GRAVITY)
         self.initial_com = self.com.copy()
+        self._status[_S_H_MAX] = self.height_function()
         return self.static_excitation.copy()
 
-    def _build_space(self, phi: np.ndarray) -> None:
+    def _build_space(self) -> None:
+        """The Space and the four bodies, made once; :meth:`_place` poses them at reset."""
         bp = self.body_params
         space = pymunk.Space()
         space.gravity = (0.0, -GRAVITY)
@@ -324,15 +516,48 @@ class JumperSimulator:
         space.collision_slop = 0.0
         space.idle_speed_threshold = 0.0
         space.sleep_time_threshold = math.inf
+        bodies = [pymunk.Body(bp.mass_kg[i], bp.inertia_kgm2[i]) for i in range(4)]
+        space.add(*bodies)
+        self.space, self.bodies = space, bodies
+        self.joints: list[pymunk.PivotJoint] = []
+        self.toe_pin = self.heel_stop = None
+        self._cspace = space._space
+        self._make_batch_reader()
+        self._flat_phi0 = bp.foot_flat_phi0_rad - 1e-4
+        self._hip_com = float(bp.com_from_distal_m[3])  # hip to HAT COM (m), for collapse
+        c, ln = np.asarray(bp.com_from_distal_m), np.asarray(bp.length_m)
+        self._anchors = np.concatenate([ln[:3] - c[:3], -c])  # for _max_joint_gap
+        self._cbodies = [b._body for b in bodies]  # cffi handles: cheap torque/position sets
+        self._cbody_addresses = np.array([_address(b) for b in self._cbodies], dtype=np.uint64)
+        self._cspace_address = _address(self._cspace)
+        self._rec = np.zeros((4, 6))  # per body: angle, x, y, vx, vy, angular velocity
+        self._v_prev = np.zeros((4, 2))
+        self.com = np.zeros(2)
+        self.com_velocity = np.zeros(2)
+        self.grf = np.zeros(2)
+        self._q = np.zeros(3)
+        self._qd = np.zeros(3)
+
+    def _place(self, phi: np.ndarray) -> None:
+        """Pose the bodies at rest in the chain ``phi``, toe at the origin, with new joints.
+
+        The joints are made afresh at every reset: their warm-start impulses start from zero,
+        as in a new Space, so a reset simulator runs bit for bit like a new one (Chipmunk
+        scales the cached impulses of a Space's first step by 0, later ones by 1: both
+        multiply the zero impulses of new joints).
+        """
+        bp, bodies, space = self.body_params, self.bodies, self.space
+        for c in list(space.constraints):
+            space.remove(c)
         pts = chain_points(phi, bp)
-        bodies = []
-        for i in range(4):
-            b = pymunk.Body(bp.mass_kg[i], bp.inertia_kgm2[i])
+        for i, b in enumerate(bodies):
             e = np.array([math.cos(phi[i]), math.sin(phi[i])])
             b.position = tuple(pts[i] + bp.com_from_distal_m[i] * e)
             b.angle = float(phi[i])
-            bodies.append(b)
-        space.add(*bodies)
+            b.velocity = (0.0, 0.0)
+            b.angular_velocity = 0.0
+            b.torque = 0.0
+            b.force = (0.0, 0.0)
         joints = []
         for i in range(3):  # ankle, knee, hip: proximal end of i = distal end of i + 1
             a, b = bodies[i], bodies[i + 1]
@@ -348,38 +573,23 @@ class JumperSimulator:
                                        bp.foot_flat_phi0_rad - HEEL_STOP_PRELOAD_RAD)  # fmt: skip
         heel.error_bias, heel.max_bias = HEEL_STOP_ERROR_BIAS, math.inf
         space.add(*joints, toe, heel)
-        self.space, self.bodies, self.joints = space, bodies, joints
-        self._cspace = space._space
-        self._make_batch_reader()
-        self._flat_phi0 = bp.foot_flat_phi0_rad - 1e-4
-        self.toe_pin, self.heel_stop = toe, heel
-        self._cbodies = [b._body for b in bodies]  # cffi handles: cheap torque/position sets
-        self._rec = np.zeros((4, 6))  # per body: angle, x, y, vx, vy, angular velocity
-        self._v_prev = np.zeros((4, 2))
-        self.com = np.zeros(2)
-        self.com_velocity = np.zeros(2)
-        self.grf = np.zeros(2)
-        self._q = np.zeros(3)
-        self._qd = np.zeros(3)
+        self.joints, self.toe_pin, self.heel_stop = joints, toe, heel
 
     def _prime_solver(self) -> None:
         """Converge the joint solver's warm-start impulses on the static squat.
 
-        pymunk warm-starts each step from the previous step's impulses; a fresh Space starts
-        from zero, and its first steps under-load the joints (the vertical ground reaction
-        swung between 0.91 and 1.12 body weights over the first steps of a static hold).
+        pymunk warm-starts each step from the previous step's impulses; new joints start
+        from zero, and the first steps under-load them (the vertical ground reaction swung
+        between 0.91 and 1.12 body weights over the first steps of a static hold).
         PRIME_STEPS steps under the static muscle moments, each undone afterwards, leave the
         impulses at their equilibrium values and the bodies where they were: the first step
         of a hold then reads 1.000 body weights.
         """
         torques = moments_to_segment_torques(self.muscles.moments * N_LEGS, np.zeros(4))
-        saved = [(b.position, b.velocity, b.angle, b.angular_velocity) for b in self.bodies]
-        for _ in range(PRIME_STEPS):
-            for b, tq in zip(self.bodies, torques, strict=True):
-                b.torque = float(tq)
-            self.space.step(self.physics_dt)
-            for b, (p, v, a, w) in zip(self.bodies, saved, strict=True):
-                b.position, b.velocity, b.angle, b.angular_velocity = p, v, a, w
+        saved = np.array([(b.angle, *b.position, *b.velocity, b.angular_velocity)
+                          for b in self.bodies])  # fmt: skip
+        _prime_kernel(self._cspace_address, self._cbody_addresses, saved, torques,
+                      self.physics_dt, PRIME_STEPS)  # fmt: skip
 
     def __getstate__(self) -> dict:
         # pymunk does not pickle its solver's warm-start impulses, so a pickled Space continues
@@ -395,13 +605,26 @@ class JumperSimulator:
     def __setstate__(self, state: dict) -> None:
         self.__init__(state["physics_dt"], state["body_params"], state["muscle_params"])
         self.reset(state["initial_joint_angles"])
-        for entry in state["log"]:
-            if isinstance(entry, tuple):
-                self.step(*entry)
-            else:
-                self.step(entry)
+        for u0, u1, ts, n_steps in state["log"]:
+            self.run(u0, u1, ts, n_steps)
 
     # ------------------------------------------------------------ state
+    @property
+    def time(self) -> float:
+        """Simulated time (s) since reset."""
+        return float(self._status[_S_TIME])
+
+    @property
+    def heel_off_time(self) -> float | None:
+        """End of the first physics step with the heel off the ground (s), or None."""
+        t = self._status[_S_HEEL_OFF]
+        return None if t < 0.0 else float(t)
+
+    @property
+    def max_ground_height(self) -> float:
+        """Highest H (height_function) reached while on the ground since reset (m)."""
+        return float(self._status[_S_H_MAX])
+
     def _read_state(self) -> None:
         """Read all bodies (one pymunk.batch call), then COM, COM velocity and the ground
         reaction over the last step from the momentum change (one numba call)."""
@@ -427,12 +650,19 @@ class JumperSimulator:
         self._batch_arr = self._buffer._float_arr
         self._batch_arr.num = 0
         lib.cpSpaceEachBody(self._cspace, _BATCH_ITERATOR, data)
+        # pmFloatArray {int num; int max; double *arr}: numpy views of it for _run_kernel
+        raw = ffi.buffer(self._batch_arr, ffi.sizeof("pmFloatArray"))
+        self._batch_num = np.frombuffer(raw, dtype=np.int32)[:1]
+        self._batch_words = np.frombuffer(raw, dtype=np.uint64)
+        self._batch_data_address = _address(data)
+        self._batch_iterator_address = _address(_BATCH_ITERATOR)
         self._make_batch_view()
 
     def _make_batch_view(self) -> None:
         arr = self._batch_arr
         n = int(arr.num)
         self._batch_ptr = arr.arr
+        self._batch_ptr_address = _address(arr.arr)
         self._batch_view = np.frombuffer(ffi.buffer(arr.arr, 8 * n), dtype=np.float64).reshape(
             -1, 6
         )
@@ -497,78 +727,126 @@ class JumperSimulator:
             u_after: excitations (8,) after ``t_switch`` (default: ``u_before``).
             t_switch: per-muscle switch times within the step, in [0, dt] s (default dt).
         """
+        self.run(u_before, u_after, t_switch, n_steps=1)
+
+    def run(self, u_before: np.ndarray, u_after: np.ndarray | None = None,
+            t_switch: np.ndarray | None = None, n_steps: int = 1,
+            out: np.ndarray | None = None) -> int:  # fmt: skip
+        """Advance up to ``n_steps`` physics steps in one compiled loop; returns steps taken.
+
+        It stops early after the step that reaches the flight apex, a collapse (the hip below
+        COLLAPSE_HIP_HEIGHT_M or the trunk past horizontal) or a failure.  Lift-off is handled
+        on the way (:meth:`_lift_off`).
+
+        Args:
+            u_before, u_after, t_switch: as in :meth:`step`, either (8,) for every step or
+                (n_steps, 8) with one row per step.
+            n_steps: number of physics steps.
+            out: optional (n_steps, N_RECORD) array that receives each step's state (see
+                ``_run_kernel``).
+        """
         if self.failure is not None:
             raise RuntimeError(f"the simulation has failed ({self.failure}); reset it")
-        dt = self.physics_dt
-        if not self.record_log:
-            pass
-        elif u_after is None and t_switch is None:
-            self._log.append(np.array(u_before, dtype=float))
-        else:
-            self._log.append((np.array(u_before, dtype=float), np.array(u_after, dtype=float),
-                              np.array(t_switch, dtype=float)))  # fmt: skip
-        if u_after is None:
-            u_after = u_before
-        if t_switch is None:
-            t_switch = self._no_switch
+        u0 = np.atleast_2d(np.asarray(u_before, dtype=float))
+        u1 = u0 if u_after is None else np.atleast_2d(np.asarray(u_after, dtype=float))
+        ts = (np.full((1, N_MUSCLES), self.physics_dt) if t_switch is None
+              else np.atleast_2d(np.asarray(t_switch, dtype=float)))  # fmt: skip
+        rows = {u0.shape[0], u1.shape[0], ts.shape[0]}
+        if any(a.shape[1:] != (N_MUSCLES,) for a in (u0, u1, ts)) or (
+            len(rows) > 1 or (rows.pop() not in (1, n_steps))
+        ):
+            raise ValueError(
+                f"inputs must be ({N_MUSCLES},) or ({n_steps}, {N_MUSCLES}); got "
+                f"{u0.shape}, {u1.shape}, {ts.shape}"
+            )
+        if self.record_log:
+            self._log.append((u0.copy(), u1.copy(), ts.copy(), n_steps))
+        record = np.zeros((0, N_RECORD)) if out is None else out
         ms = self.muscles
-        flag = _muscle_torques_kernel(
-            self._rec, ms.state, u_before, u_after, t_switch, dt, ms._ptab, ms._sc, ms._out,
-            ms._work, self._q, self._qd, self._torques, float(N_LEGS),
-        )  # fmt: skip
-        if flag:
-            self.failure = "muscle state not finite"
-            return
-        tq = self._torques
-        set_torque = lib.cpBodySetTorque
-        for i, cb in enumerate(self._cbodies):
-            set_torque(cb, tq[i])
-        lib.cpSpaceStep(self._cspace, dt)
-        if not self.on_ground:
-            self._shift_for_flight(dt)
-        self.time += dt
-        self._read_state()
-        grf = self.grf
-        if self.on_ground:
-            if grf[1] < 0.0:
-                # The pin pulled the body down over this step: it has left the ground.  The
-                # error is one step of a reaction that is crossing zero (O(dt^2) in H).
-                self.space.remove(self.toe_pin, self.heel_stop)
-                self.on_ground = False
-                self.lift_off_time = self.time
-                self.flight_height = None
-                self.flight_height = self.height_function()
-                grf[:] = 0.0
-            elif self.heel_off_time is None and self._rec[0, 0] < self._flat_phi0:
-                self.heel_off_time = self.time
-        else:
-            grf[:] = 0.0
-        if not math.isfinite(grf[1]):
-            self.failure = "state not finite"
+        done = 0
+        while done < n_steps and self.failure is None:
+            per_step = u0.shape[0] > 1
+            sl = slice(done, None) if per_step else slice(None)
+            taken, event = _run_kernel(
+                n_steps - done, u0[sl], u1[sl], ts[sl], self._cspace_address,
+                self._cbody_addresses, self._batch_iterator_address, self._batch_data_address,
+                self._batch_num, self._batch_view, self._batch_words, self._batch_ptr_address,
+                self.on_ground, ms.state, ms._ptab, ms._sc, ms._out, ms._work, self._q,
+                self._qd, self._torques, float(N_LEGS), self._rec, self._v_prev, self.mass,
+                self.total_mass, self.physics_dt, GRAVITY, self.com, self.com_velocity,
+                self.grf, self._flat_phi0, self._hip_com, COLLAPSE_HIP_HEIGHT_M,
+                self._anchors, MAX_ANGULAR_VELOCITY, MAX_JOINT_GAP_M, self._status,
+                record[done:] if out is not None else record,
+            )  # fmt: skip
+            done += taken
+            if event == LIFT_OFF:
+                self._lift_off()
+                if out is not None:  # the lift-off step's row as corrected
+                    ms = self.muscles
+                    _record_row(out[done - 1], self._rec, self.com, self.com_velocity,
+                                self.grf, ms.state, ms._out, u0[done - 1 if per_step else 0])
+                continue
+            if event == REALLOCATED:  # cannot happen: 5 bodies always fit the first array
+                self.failure = "pymunk reallocated its batch array"
+            elif event == MUSCLE_FAILURE:
+                self.failure = "muscle state not finite"
+            elif event == NOT_FINITE:
+                self.failure = "state not finite"
+            elif event == SPIN:
+                self.failure = f"angular velocity above {MAX_ANGULAR_VELOCITY} rad/s"
+            elif event == GAP:
+                self.failure = f"joint gap above {MAX_JOINT_GAP_M * 1e3:.0f} mm"
+            if event != RAN:
+                break
+        return done
 
-    def _shift_for_flight(self, dt: float) -> None:
-        shift = -0.5 * GRAVITY * dt * dt  # exact ballistic flight (module docstring)
-        for cb in self._cbodies:
-            p = lib.cpBodyGetPosition(cb)
-            lib.cpBodySetPosition(cb, ffi.new("cpVect *", (p.x, p.y + shift))[0])
+    def _lift_off(self) -> None:
+        """Leave the ground after the step whose mean vertical reaction came out negative.
+
+        The toe pin held the body down for the part of that step (and possibly of the one
+        before) after the reaction crossed zero.  The reaction is modelled as linear through
+        the mean reactions of the last two steps (at their mid-times): it crosses zero at t*,
+        the interpolated lift-off time, and the pin's impulse after t* is integrated in
+        closed form and given back to the bodies as a uniform velocity and position change.
+        That leaves the joints untouched and the COM (hence H) as if the pin had let go at
+        t*, so the jump height is continuous in the switch times (without this it jumped by
+        2.8e-4 of the height whenever lift-off moved by one physics step) and accurate to
+        O(dt^3) instead of O(dt^2).  The pin's angular impulse after t* is not given back
+        (it changes only the body's rotation in flight).
+        """
+        dt, mass = self.physics_dt, self.total_mass
+        n1, n0 = self.grf[1], self._status[_S_N_PREV]  # mean reaction of this step, the last
+        f1, f0 = self.grf[0], self._status[_S_FX_PREV]
+        t_end = self.time
+        slope = (n1 - n0) / dt  # < 0: n1 < 0 <= n0
+        tau = 0.5 * dt + n1 / slope  # t_end - t*, in (dt/2, 3dt/2]
+        slope_x = (f1 - f0) / dt
+        # impulses and their moments over [t*, t_end] of the linear reactions
+        impulse_y = 0.5 * slope * tau**2
+        impulse_x = f1 * tau + 0.5 * slope_x * (0.25 * dt**2 - (0.5 * dt - tau) ** 2)
+        moment_y = slope * tau**3 / 6.0
+        moment_x = f1 * 0.5 * tau**2 + slope_x * (0.25 * dt * tau**2 - tau**3 / 3.0)
+        dvx, dvy = -impulse_x / mass, -impulse_y / mass
+        dx, dy = -moment_x / mass, -moment_y / mass
+        for b, cb in zip(self.bodies, self._cbodies, strict=True):
+            p, v = b.position, b.velocity
+            _set_body_state(_address(cb), p.x + dx, p.y + dy, v.x + dvx, v.y + dvy)
+        self.space.remove(self.toe_pin, self.heel_stop)
+        self.on_ground = False
+        self.lift_off_time = t_end - tau
+        self.lift_off_step_end = t_end
+        self._read_state()
+        self.grf[:] = 0.0
+        self.flight_height = None
+        self.flight_height = self.height_function()
 
     def check_failure(self) -> str | None:
-        """Set and return ``failure`` if the state has blown up (NaN, joint gap, spin).
+        """The reason the simulation failed, or None.
 
-        Called once per control step by the env (the joint-gap test costs ~10 us).
+        Every physics step checks for a blow-up: a state that is not finite, an angular
+        velocity above MAX_ANGULAR_VELOCITY or a joint gap above MAX_JOINT_GAP_M.
         """
-        if self.failure is None:
-            self._check_failure()
         return self.failure
-
-    def _check_failure(self) -> None:
-        if not (np.all(np.isfinite(self.pos)) and np.all(np.isfinite(self.vel))
-                and np.all(np.isfinite(self.phi_dot))):  # fmt: skip
-            self.failure = "state not finite"
-        elif np.max(np.abs(self.phi_dot)) > MAX_ANGULAR_VELOCITY:
-            self.failure = f"angular velocity above {MAX_ANGULAR_VELOCITY} rad/s"
-        elif np.max(self.joint_gaps()) > MAX_JOINT_GAP_M:
-            self.failure = f"joint gap above {MAX_JOINT_GAP_M * 1e3:.0f} mm"
 
     def collapsed(self) -> bool:
         """The hip has sunk below COLLAPSE_HIP_HEIGHT_M or the trunk tipped past horizontal."""
@@ -600,6 +878,7 @@ class Trajectory:
     standing_com_height: float
     failure: str | None
     max_ground_height: float = -math.inf  # highest H reached while on the ground (m)
+    in_flight: np.ndarray | None = None  # per sample: the toe pin has been removed
 
 
 def step_inputs(schedule: SwitchSchedule, dt: float, n_steps: int):
@@ -659,41 +938,38 @@ def simulate(
     sim.reset(posture_angles(posture))
     sim.record_log = False  # no pickling by replay needed here
     n_max = round(t_max / dt)
+    out = np.zeros((n_max, N_RECORD)) if record else None
+    chunk = 20  # check_failure (joint gaps) every chunk of physics steps
+    done = 0
     if isinstance(schedule, SwitchSchedule):
-        inputs = step_inputs(schedule, dt, n_max)
-    else:
-        inputs = None
-    rows: dict[str, list] = {k: [] for k in ("t", "phi", "w", "c", "cv", "g", "a", "f", "u")}
-    h_max = sim.height_function()
-    for k in range(n_max):
-        t0 = k * dt
-        if inputs is not None:
-            u0 = inputs[0][k]
-            sim.step(u0, inputs[1][k], inputs[2][k])
-        else:
-            u0 = np.clip(np.asarray(schedule(t0), dtype=float), 0.0, 1.0)
-            sim.step(u0)
-        if record:
-            for key, val in (("t", sim.time), ("phi", sim.phi), ("w", sim.phi_dot),
-                             ("c", sim.com), ("cv", sim.com_velocity), ("g", sim.grf),
-                             ("a", sim.muscles.state[0]), ("f", sim.muscles.tendon_force),
-                             ("u", u0)):  # fmt: skip
-                rows[key].append(np.array(val, dtype=float, copy=True))
-        if k % 20 == 19:
+        u0s, u1s, tss = step_inputs(schedule, dt, n_max)
+    while done < n_max:
+        if isinstance(schedule, SwitchSchedule):
+            sl = slice(done, min(done + chunk, n_max))
+            n = sl.stop - sl.start
+            done += sim.run(u0s[sl], u1s[sl], tss[sl], n, None if out is None else out[sl])
+        else:  # sampled at the start of every physics step
+            u = np.clip(np.asarray(schedule(done * dt), dtype=float), 0.0, 1.0)
+            done += sim.run(u, n_steps=1, out=None if out is None else out[done : done + 1])
+        if done % chunk == 0:
             sim.check_failure()
         if sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed()):
             break
-        if sim.on_ground:
-            h_max = max(h_max, sim.height_function())
     sim.check_failure()
     in_flight = not sim.on_ground and sim.failure is None
     apex = sim.height_function() if in_flight else -math.inf
-    arr = {k: np.array(v) for k, v in rows.items()}
+    rec = out[:done] if out is not None else np.zeros((0, N_RECORD))
+    bodies = rec[:, :24].reshape(-1, 4, 6)
+    n = N_MUSCLES
     return Trajectory(
-        time=arr["t"], phi=arr["phi"], phi_dot=arr["w"], com=arr["c"], com_velocity=arr["cv"],
-        grf=arr["g"], activation=arr["a"], tendon_force=arr["f"], excitation=arr["u"],
+        time=(np.arange(1, len(rec) + 1) * dt), phi=bodies[:, :, 0], phi_dot=bodies[:, :, 5],
+        com=rec[:, 24:26], com_velocity=rec[:, 26:28], grf=rec[:, 28:30],
+        activation=rec[:, 30 : 30 + n], tendon_force=rec[:, 30 + n : 30 + 2 * n],
+        excitation=rec[:, 30 + 2 * n : 30 + 3 * n],
         jump_height=apex - sim.standing_com_height, apex_height=apex,
         lift_off_time=sim.lift_off_time, heel_off_time=sim.heel_off_time,
         standing_com_height=sim.standing_com_height, failure=sim.failure,
-        max_ground_height=h_max,
+        max_ground_height=sim.max_ground_height,
+        in_flight=(np.zeros(len(rec), bool) if sim.lift_off_step_end is None
+                   else np.arange(1, len(rec) + 1) * dt >= sim.lift_off_step_end - 0.5 * dt),
     )  # fmt: skip
