@@ -48,6 +48,20 @@ def load_config(algo: str, name: str) -> dict[str, Any]:
     return cfg
 
 
+def normalize_kwargs(cfg: dict[str, Any]) -> dict[str, bool] | None:
+    """VecNormalize's keywords from a config's ``normalize`` (zoo style): false/absent (no
+    VecNormalize), true (observations and rewards) or a mapping with norm_obs/norm_reward."""
+    norm = cfg.get("normalize", False)
+    if norm is False or norm is None:
+        return None
+    if norm is True:
+        return {"norm_obs": True, "norm_reward": True}
+    if isinstance(norm, dict) and set(norm) <= {"norm_obs", "norm_reward"}:
+        return {"norm_obs": bool(norm.get("norm_obs", True)),
+                "norm_reward": bool(norm.get("norm_reward", True))}  # fmt: skip
+    raise ValueError(f"normalize must be true, false or {{norm_obs, norm_reward}}; got {norm!r}")
+
+
 def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int):
     def _init():
         import gymnasium as gym
@@ -162,9 +176,9 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
                 model.load_replay_buffer(str(buf))
         print(f"resuming {run_dir} from {last.name}")
     else:
-        if cfg.get("normalize", False):
-            venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.get("gamma",
-                                0.99))  # fmt: skip
+        norm = normalize_kwargs(cfg)
+        if norm is not None:
+            venv = VecNormalize(venv, gamma=cfg.get("gamma", 0.99), **norm)
         model = algo_cls(cfg.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0,
                          tensorboard_log=str(run_dir / "tb"), **kwargs)  # fmt: skip
     if cfg.get("normalize", False):

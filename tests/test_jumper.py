@@ -98,6 +98,42 @@ def test_physics_dt_convergence_of_jump_height():
     assert abs(h[0] / h[1] - 1) < 5e-3
 
 
+def test_jump_height_is_continuous_as_lift_off_moves_between_physics_steps():
+    """Sweeping a switch time moves lift-off across physics steps without a jump in height.
+
+    Before lift-off was interpolated (the toe pin acted for the whole step in which the
+    reaction crossed zero) the height jumped by 2.8e-4 of its value at every such crossing.
+    """
+    from optimal.bangbang import load_reference
+
+    ref = load_reference("Jump-v0", "squat")
+    sim = JumperSimulator(5e-4)
+    (t_on, t_off), *rest = ref.schedule.intervals["HAMS"]
+    heights, lift_offs = [], []
+    for d in np.arange(-1.5e-3, 1.5e-3, 5e-5):
+        ivs = dict(ref.schedule.intervals, HAMS=[(t_on + d, t_off), *rest])
+        tr = simulate(SwitchSchedule(ivs), sim=sim, record=False)
+        heights.append(tr.jump_height)
+        lift_offs.append(tr.lift_off_time)
+    h = np.array(heights)
+    assert np.ptp(lift_offs) > 2 * sim.physics_dt  # lift-off crossed at least two steps
+    assert np.max(np.abs(np.diff(h, 2))) < 2e-5 * h.mean()
+
+
+def test_lift_off_time_converges_with_the_physics_step():
+    t = [simulate(JUMP, physics_dt=dt, record=False).lift_off_time for dt in (5e-4, 6.25e-5)]
+    assert abs(t[0] - t[1]) < 0.5e-3
+
+
+def test_a_reset_simulator_runs_like_a_new_one_bit_for_bit():
+    sim = JumperSimulator(5e-4)
+    simulate(JUMP, posture="deep", sim=sim)
+    reused = simulate(JUMP, posture="squat", sim=sim)
+    fresh = simulate(JUMP, posture="squat")
+    assert np.array_equal(reused.phi, fresh.phi) and np.array_equal(reused.grf, fresh.grf)
+    assert reused.jump_height == fresh.jump_height
+
+
 @pytest.mark.parametrize("posture", ["squat", "preferred", "deep"])
 def test_static_excitation_holds_the_squat(posture):
     sim = JumperSimulator(5e-4)

@@ -149,6 +149,18 @@ def test_optimal_policy_beats_full_torque_from_raised_rest():
     assert best == pytest.approx(exact_best, rel=2e-3)
 
 
+@pytest.mark.parametrize("theta0", [0.4, 1.2])
+def test_dropping_to_the_ground_then_pushing_reaches_the_optimum(theta0):
+    """Zero torque until the rod has landed flat (with an impact), then full torque.
+
+    Landing must not read as a lift-off (the pin's reaction reads negative for a step after
+    the impact); lying still, the rod then jumps as from lying flat: the exact optimum.
+    """
+    env = RodJumpEnv()
+    total, info = run_policy(env, lambda o, i: 0.0 if i.get("time", 0.0) < 1.5 else 1.0, theta0)
+    assert info["apex_height"] == pytest.approx(optimal_apex_height(env.params, theta0), rel=1e-3)
+
+
 # ---------------------------------------------------------------- gym contract
 def test_registered_and_importable_by_module_path():
     env = gym.make("envs:RodJump-v0")

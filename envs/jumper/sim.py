@@ -14,10 +14,17 @@ Lessons from ``shared/MODEL.md`` section 5 that shape this file:
   ``F = sum m_i dv_i / dt + M g`` (the joint impulses between bodies cancel);
 * every solver setting is explicit and in SI units.
 
-In flight pymunk raises every body by ``g dt^2 / 2`` per step relative to the exact ballistic
-motion (it moves the positions with the start-of-step velocity, then updates the velocities);
-the flight positions are corrected by that uniform shift, which no joint notices, so the COM
-flight and the apex are exact (tests/test_jumper.py checks H is constant in flight).
+Lift-off is found at the end of the physics step whose mean vertical reaction comes out
+negative; the pin's pull after the interpolated zero crossing is then given back in closed
+form (:meth:`JumperSimulator._lift_off`), so the jump height is continuous in the switch
+times.  In flight pymunk raises every body by ``g dt^2 / 2`` per step relative to the exact
+ballistic motion (it moves the positions with the start-of-step velocity, then updates the
+velocities); the flight positions are corrected by that uniform shift, which no joint notices,
+so the COM flight and the apex are exact (tests/test_jumper.py checks H is constant in flight).
+
+The physics-step loop runs compiled (``_run_kernel``, numba) and calls Chipmunk, pymunk's C
+library, directly; pymunk's Python objects build the Space and handle the rare events
+(reset, lift-off).
 
 The simulation core, :func:`simulate`, takes an excitation schedule (switch times, exact inside
 physics steps, or a callable of time) and returns the trajectory and jump height.

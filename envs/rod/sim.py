@@ -6,7 +6,8 @@ The rod's lower end is pinned to the ground by a :class:`pymunk.PivotJoint` with
 between the horizontal (lying on the ground) and the other horizontal.  The ground reaction is
 taken from the rod's momentum change over each step, ``F = m dv/dt - m g``, because
 ``Constraint.impulse`` is an unsigned magnitude.  A step whose reaction comes out negative is
-undone and taken again with the pin and the stop removed: the rod has left the ground.
+undone and taken again with the pin and the stop removed: the rod has left the ground (unless
+it lies on its stop, flat on the ground, which it cannot leave).
 
 In flight pymunk raises the centre of mass by ``g dt^2 / 2`` per step against the exact
 ballistic motion (it moves the position with the start-of-step velocity before updating the
@@ -116,8 +117,12 @@ class RodSimulator:
         v1 = body.velocity
         fx = p.mass * (v1.x - v0.x) / dt
         fy = p.mass * (v1.y - v0.y) / dt + p.mass * p.gravity
-        if fy < 0.0:
+        lying = not (0.0 < body.angle < math.pi)  # on its stop: flat on the ground
+        if fy < 0.0 and not lying:
             # The pin pulled the rod down: it has left the ground. Redo the step in flight.
+            # (A rod lying on the ground cannot leave it: its weight rests along its length.
+            # Right after it lands, the solver's warm-start impulses from the impact make the
+            # pin's reaction read negative for a step; that is not a lift-off.)
             body.position, body.velocity, body.angle, body.angular_velocity = saved
             body.torque = 0.0
             self.space.remove(self.pin, self.stop)
