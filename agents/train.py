@@ -161,6 +161,13 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
     eval_env = make_vec_env(env_id, env_kwargs, 1, seed + 10_000)
     algo_cls = {"ppo": PPO, "sac": SAC}[algo]
     kwargs = {k: v for k, v in cfg.items() if k not in _NON_ALGO_KEYS}
+    if "replay_buffer_class" in kwargs:  # named in the YAML, e.g. NStepReplayBuffer
+        from stable_baselines3.common import buffers
+
+        name = kwargs["replay_buffer_class"]
+        if not (isinstance(name, str) and isinstance(getattr(buffers, name, None), type)):
+            raise ValueError(f"unknown replay_buffer_class {name!r} (stable_baselines3 buffers)")
+        kwargs["replay_buffer_class"] = getattr(buffers, name)
     ckpts = sorted((run_dir / "checkpoints").glob("model_*_steps.zip"),
                    key=lambda p: int(p.stem.split("_")[1])) if resume else []  # fmt: skip
     if ckpts:

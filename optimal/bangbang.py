@@ -13,8 +13,10 @@ step, so the objective is continuous in the parameters.
 
 Solver, per start (seeded): CMA-ES (``cma``) with one interval per muscle (16 parameters), then
 CMA-ES with two intervals (32) started from that result, then a Powell polish
-(``scipy.optimize.minimize``); finally a longer, tighter Powell polish of the best
-start.  Objective evaluations run on a process pool (both cores).  A
+(``scipy.optimize.minimize``).  Finally the best starts (``--polish-top``) are polished in
+parallel by Powell rounds, each restarted from the last result, until a round gains less than
+``--polish-tol``: the per-start budgets stop short of convergence, and the final rounds raised
+the height by 1-4 %.  Objective evaluations run on a process pool (both cores).  A
 checkpoint file is written after every CMA generation and every finished phase, so
 ``--resume`` continues an interrupted solve.  The result is deterministic for a seed.
 
@@ -47,7 +49,10 @@ ENV_ID = "Jump-v0"
 ENV_VERSION = 0
 REFERENCE_DIR = Path(__file__).parent / "reference"
 PHYSICS_DT_S = 5e-4  # Jump-v0's default physics step (envs/jumper/env.py)
-T_MAX_S = 0.8  # latest switch time considered (lift-off is near 0.3-0.5 s)
+# Latest switch time considered.  The optimum is a countermovement from the squat whose
+# lift-off moved later as the solver converged (0.54 -> 0.80 s): with 0.8 s the switches ran
+# into this bound.  1.5 s leaves Jump-v0's 2 s episode room for the flight.
+T_MAX_S = 1.5
 NO_LIFT_OFF_PENALTY_M = 1.0
 N_MUSCLES = len(MUSCLES)
 
@@ -112,6 +117,9 @@ class SolverSettings:
     powell_evals: int = 800
     polish_evals: int = 1500
     physics_dt: float = PHYSICS_DT_S
+    polish_top: int = 2  # polish this many of the best starts (in parallel)
+    polish_rounds: int = 6  # Powell rounds per polished start, until a round gains < tol
+    polish_tol: float = 1e-4  # relative gain of a round below which a polish has converged
 
 
 @dataclass
@@ -130,12 +138,13 @@ class SolveState:
     current: dict[str, Any] | None = None
     evaluations: int = 0
     polished: StartResult | None = None
+    polished_all: list[StartResult] = field(default_factory=list)  # every polished candidate
 
 
 def _initial_guess(rng: np.random.Generator) -> np.ndarray:
     """A random proximal-to-distal-ish start: every muscle on from a random time to late."""
-    on = rng.uniform(0.0, 0.25, N_MUSCLES) / T_MAX_S
-    off = rng.uniform(0.4, 0.8, N_MUSCLES) / T_MAX_S
+    on = rng.uniform(0.0, 0.5, N_MUSCLES) / T_MAX_S
+    off = rng.uniform(0.5, 1.0, N_MUSCLES) / T_MAX_S
     return np.column_stack([on, off]).ravel()
 
 
@@ -154,6 +163,10 @@ def _load(path: Path) -> SolveState:
         raise ValueError(f"cannot read checkpoint {path}: {exc}") from exc
     if not isinstance(state, SolveState):
         raise ValueError(f"{path} is not a bang-bang solver checkpoint")
+    # checkpoints written before a field existed get its default
+    state.__dict__.setdefault("polished_all", [])
+    for name, f in SolverSettings.__dataclass_fields__.items():
+        state.settings.__dict__.setdefault(name, f.default)
     return state
 
 
@@ -184,6 +197,30 @@ def _run_cma(pool, state: SolveState, ckpt: Path, x0, intervals, budget, seed, p
 
 def _run_powell(pool, state: SolveState, x0, intervals, budget, posture, xtol=1e-4):
     """Powell polish of the switch times that exist (empty intervals stay empty)."""
+    x, h, evals = _powell(x0, intervals, budget, posture, xtol)
+    state.evaluations += evals
+    return x, h
+
+
+def _polish_job(args: tuple) -> tuple[np.ndarray, float, int, list[float]]:
+    """Powell rounds from ``x0`` until a round gains less than ``tol`` (relative) or
+    ``rounds`` are done (Powell restarted from its result with fresh directions).  Runs in
+    a pool worker.  Returns x, height, evaluations and the height after every round."""
+    x0, h0, intervals, budget, posture, rounds, tol = args
+    x, h, total, history = np.asarray(x0, float), h0, 0, []
+    for _ in range(rounds):
+        x_new, h_new, evals = _powell(x, intervals, budget, posture, xtol=1e-6)
+        total += evals
+        gain = h_new - h
+        if h_new > h:
+            x, h = x_new, h_new
+        history.append(float(h))
+        if gain < tol * abs(h):
+            break
+    return x, float(h), total, history
+
+
+def _powell(x0, intervals, budget, posture, xtol=1e-4) -> tuple[np.ndarray, float, int]:
     from scipy.optimize import minimize
 
     x0 = np.asarray(x0, dtype=float)
@@ -208,8 +245,7 @@ def _run_powell(pool, state: SolveState, x0, intervals, budget, posture, xtol=1e
     z0 = base[active]
     res = minimize(f, z0, method="Powell", options={"maxfev": budget, "xtol": xtol,
                                                    "ftol": 1e-10})  # fmt: skip
-    state.evaluations += count[0]
-    return full(res.x), -float(res.fun)
+    return full(res.x), -float(res.fun), count[0]
 
 
 def solve(settings: SolverSettings, checkpoint: Path, resume: bool = False,
@@ -222,7 +258,8 @@ def solve(settings: SolverSettings, checkpoint: Path, resume: bool = False,
     prior = state.polished if repolish else None
     if repolish:
         state.polished = None
-        state.settings.polish_evals = settings.polish_evals
+        for key in ("polish_evals", "polish_top", "polish_rounds", "polish_tol"):
+            setattr(state.settings, key, getattr(settings, key))
     settings = state.settings
     ctx = mp.get_context("fork" if sys.platform != "win32" else "spawn")
     with ctx.Pool(settings.workers) as pool:
@@ -259,14 +296,24 @@ def solve(settings: SolverSettings, checkpoint: Path, resume: bool = False,
             state.current = None
             _save(state, checkpoint)
         if state.polished is None and settings.polish_evals > 0:
-            best = prior or max(state.done, key=lambda r: r.jump_height)
-            log(f"final polish of the best start (Powell, {settings.polish_evals} evaluations)")
-            x, h = _run_powell(pool, state, best.x, 2, settings.polish_evals, settings.posture,
-                               xtol=1e-6)  # fmt: skip
-            if h < best.jump_height:
-                x, h = np.asarray(best.x), best.jump_height
-            state.polished = StartResult(best.seed, [float(v) for v in x], float(h), 0, 0.0)
-            log(f"  polished: {h * 100:.3f} cm")
+            ranked = sorted(state.done, key=lambda r: -r.jump_height)
+            candidates = ([prior] if prior else []) + ranked[: settings.polish_top]
+            log(f"final polish of {len(candidates)} candidate(s) (Powell rounds of "
+                f"{settings.polish_evals} evaluations, at most {settings.polish_rounds}, until "
+                f"a round gains < {settings.polish_tol:.0e})")  # fmt: skip
+            jobs = [(c.x, c.jump_height, 2, settings.polish_evals, settings.posture,
+                     settings.polish_rounds, settings.polish_tol) for c in candidates]  # fmt: skip
+            t0 = time.time()
+            results = pool.map(_polish_job, jobs, chunksize=1)
+            state.polished_all = []
+            for c, (x, h, evals, history) in zip(candidates, results, strict=True):
+                state.evaluations += evals
+                state.polished_all.append(StartResult(c.seed, [float(v) for v in x], h, evals,
+                                                      time.time() - t0))  # fmt: skip
+                log(f"  seed {c.seed}: {c.jump_height * 100:.3f} -> "
+                    + " -> ".join(f"{v * 100:.3f}" for v in history) + " cm")
+            state.polished = max(state.polished_all, key=lambda r: r.jump_height)
+            log(f"  polished: {state.polished.jump_height * 100:.3f} cm")
             _save(state, checkpoint)
     return state
 
@@ -332,7 +379,7 @@ def load_reference(
 def trajectory_figures(tr: Trajectory) -> dict[str, float]:
     """Figures of a jump that the reference states."""
     weight = sum(PANDY_BODY.mass_kg) * GRAVITY
-    stance = tr.time <= (tr.lift_off_time or tr.time[-1]) + 1e-12
+    stance = ~tr.in_flight
     return {
         "jump_height": float(tr.jump_height),
         "lift_off_time": float(tr.lift_off_time) if tr.lift_off_time else math.nan,
@@ -377,9 +424,11 @@ def write_reference(state: SolveState, path: Path | None = None) -> Reference:
         "physics_dt": state.settings.physics_dt,
         "solver": {
             **state.settings.__dict__,
-            "method": "CMA-ES (1 interval) -> CMA-ES (2 intervals) -> Powell, per start",
+            "method": "CMA-ES (1 interval) -> CMA-ES (2 intervals) -> Powell, per start; "
+                      "Powell rounds of the best starts until converged",
             "evaluations": state.evaluations,
             "starts_jump_height_m": [r.jump_height for r in state.done],
+            "polished_jump_height_m": {str(r.seed): r.jump_height for r in state.polished_all},
             "starts_wall_time_s": [r.wall_time_s for r in state.done],
             "machine": f"{platform.machine()} {platform.processor()}".strip(),
         },
@@ -421,9 +470,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--starts", type=int, default=8)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--cma-evals", type=int, default=1500, help="per CMA-ES phase")
-    ap.add_argument("--powell-evals", type=int, default=800)
-    ap.add_argument("--polish-evals", type=int, default=1500, help="final Powell of the best")
+    ap.add_argument("--cma-evals", type=int, default=1200, help="per CMA-ES phase")
+    ap.add_argument("--powell-evals", type=int, default=300)
+    ap.add_argument("--polish-evals", type=int, default=6000, help="per final Powell round")
+    ap.add_argument("--polish-top", type=int, default=2, help="best starts polished at the end")
+    ap.add_argument("--polish-rounds", type=int, default=6, help="Powell rounds per polish")
+    ap.add_argument("--polish-tol", type=float, default=1e-4,
+                    help="a polish has converged when a round gains less (relative)")
     ap.add_argument("--checkpoint", type=Path, default=None)
     ap.add_argument("--resume", action="store_true")
     ap.add_argument(
@@ -436,18 +489,21 @@ def main(argv: list[str] | None = None) -> int:
     settings = SolverSettings(
         posture=args.posture, starts=args.starts, seed=args.seed, workers=args.workers,
         cma_evals_1=args.cma_evals, cma_evals_2=args.cma_evals, powell_evals=args.powell_evals,
-        polish_evals=args.polish_evals,
+        polish_evals=args.polish_evals, polish_top=args.polish_top,
+        polish_rounds=args.polish_rounds, polish_tol=args.polish_tol,
     )  # fmt: skip
     ckpt = args.checkpoint or Path("runs/bangbang") / f"{args.posture}.ckpt"
     ckpt.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
+    evals0 = _load(ckpt).evaluations if args.resume and ckpt.exists() else 0
     state = solve(settings, ckpt, resume=args.resume, repolish=args.repolish,
                   log=lambda s: print(f"[{time.time() - t0:7.1f} s] {s}", flush=True))  # fmt: skip
     wall = time.time() - t0
     ref = write_reference(state, args.out)
     print(
-        f"evaluations {state.evaluations} in {wall:.0f} s this run "
-        f"({state.evaluations / max(wall, 1e-9):.1f} per s, {settings.workers} workers)"
+        f"evaluations {state.evaluations} in all, {state.evaluations - evals0} in {wall:.0f} s "
+        f"this run ({(state.evaluations - evals0) / max(wall, 1e-9):.1f} per s, "
+        f"{settings.workers} workers)"
     )
     print(
         f"best jump height {ref.jump_height * 100:.2f} cm, lift-off {ref.lift_off_time:.3f} s,"

@@ -180,6 +180,20 @@ def _figures(tr, ref, out: Path, stem: str) -> list[str]:
     return names
 
 
+def _polished_line(solver: dict) -> str:
+    """The final polish of the best starts, from the reference's solver record."""
+    polished = solver.get("polished_jump_height_m") or {}
+    if not polished:
+        return "* Final polish: not recorded."
+    hs = sorted(polished.values(), reverse=True)
+    spread = (hs[0] - hs[-1]) / hs[0] * 100
+    return (
+        f"* Final polish (Powell rounds to convergence, in parallel) of {len(hs)} of the best "
+        "starts: " + ", ".join(f"seed {k} -> {v * 100:.3f} cm" for k, v in polished.items())
+        + (f"; the polished optima agree within {spread:.2f} %." if len(hs) > 1 else ".")
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--posture", default="squat")
@@ -230,7 +244,9 @@ def main(argv: list[str] | None = None) -> int:
         + ", ".join(f"{h * 100:.2f}" for h in sorted(starts, reverse=True))
         + (f"; best-to-worst spread {(max(starts) - min(starts)) / max(starts) * 100:.1f} %, "
            f"best two within {(sorted(starts)[-1] - sorted(starts)[-2]) / max(starts) * 100:.2f} %"
-           if len(starts) > 1 else ""),
+           if len(starts) > 1 else "")
+        + " (each start's short CMA-ES/Powell budget stops on the way up; see below).",
+        _polished_line(ref.solver),
         f"* Switch-time perturbations (+-2, +-5, +-10 ms; {len(pert)} cases): "
         f"{n_raise} raise the height; the best perturbed height is "
         f"{worst_pert[0] * 100:.3f} cm ({worst_pert[1]}), "

@@ -157,7 +157,7 @@ def test_dropping_to_the_ground_then_pushing_reaches_the_optimum(theta0):
     the impact); lying still, the rod then jumps as from lying flat: the exact optimum.
     """
     env = RodJumpEnv()
-    total, info = run_policy(env, lambda o, i: 0.0 if i.get("time", 0.0) < 1.5 else 1.0, theta0)
+    _, info = run_policy(env, lambda o, i: 0.0 if i.get("time", 0.0) < 1.5 else 1.0, theta0)
     assert info["apex_height"] == pytest.approx(optimal_apex_height(env.params, theta0), rel=1e-3)
 
 

@@ -22,7 +22,7 @@ RodJump-v0:
 
 RodJump-v0-random-start:
   base_env: RodJump-v0
-  n_timesteps: 300000
+  n_timesteps: 400000
   n_envs: 4
   policy: MlpPolicy
   n_steps: 512
@@ -30,13 +30,15 @@ RodJump-v0-random-start:
   gamma: 0.999
   gae_lambda: 0.95
   n_epochs: 10
-  ent_coef: 0.0
+  # With ent_coef 0 and log_std_init -1 both seeds settled on "push at once" (77.6 %: the
+  # valley between pushing and lying down first is not crossed by small exploration).
+  ent_coef: 0.01
   learning_rate: 3.0e-4
   clip_range: 0.2
   normalize: true
   policy_kwargs:
     net_arch: [64, 64]
-    log_std_init: -1.0
+    log_std_init: 0.0
   env_kwargs:
     start_angle_range: [0.0, 1.5707963]   # uniform start angles: lowering first is optimal
 

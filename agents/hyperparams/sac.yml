@@ -7,13 +7,15 @@ RodJump-v0:
   learning_rate: 1.0e-3   # zoo Pendulum-v1
   buffer_size: 100000
   batch_size: 256
-  gamma: 0.999            # the return is the height gain: almost undiscounted
+  gamma: 0.99            # (0.999 with reward normalisation: 25 % of optimum at 30k steps)
   tau: 0.02
   train_freq: 1
   gradient_steps: 1
   learning_starts: 1000
   ent_coef: auto
-  normalize: true
+  # Observations only: normalising rewards that sit in the replay buffer with a running
+  # scale that keeps changing made the targets drift (zoo does the same for SAC).
+  normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
     net_arch: [64, 64]
   env_kwargs: {}
@@ -26,13 +28,13 @@ RodJump-v0-random-start:
   learning_rate: 1.0e-3
   buffer_size: 100000
   batch_size: 256
-  gamma: 0.999
+  gamma: 0.995           # falling from 90 deg to flat takes up to ~1.5 s (150 steps)
   tau: 0.02
   train_freq: 1
   gradient_steps: 1
   learning_starts: 1000
   ent_coef: auto
-  normalize: true
+  normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
     net_arch: [64, 64]
   env_kwargs:
@@ -42,16 +44,16 @@ Jump-v0:
   n_timesteps: 300000
   n_envs: 1
   policy: MlpPolicy
-  learning_rate: 3.0e-4   # zoo Hopper-v3
+  learning_rate: 1.0e-3
   buffer_size: 300000
   batch_size: 256
-  gamma: 0.999
-  tau: 0.005
-  train_freq: 1
+  gamma: 0.99
+  tau: 0.01
+  train_freq: 2           # one gradient step per two env steps: 300k steps fit in a session
   gradient_steps: 1
   learning_starts: 5000
   ent_coef: auto
-  normalize: true
+  normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
-    net_arch: [256, 256]
+    net_arch: [128, 128]
   env_kwargs: {}

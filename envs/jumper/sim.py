@@ -344,7 +344,6 @@ def _run_kernel(n_steps, u0s, u1s, tss, cspace, cbodies, batch_iterator, batch_d
     ``out`` (n_steps or 0 rows, N_RECORD) records each step: body records (24), COM (2), COM
     velocity (2), ground reaction (2), activation (8), tendon force (8), excitation (8).
     """
-    n = mstate.shape[1]
     shift = -0.5 * g * dt * dt  # exact ballistic flight (module docstring)
     for k in range(n_steps):
         r = k if u0s.shape[0] > 1 else 0
