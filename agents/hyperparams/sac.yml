@@ -44,15 +44,19 @@ Jump-v0:
   n_timesteps: 300000
   n_envs: 1
   policy: MlpPolicy
-  learning_rate: 1.0e-3
+  # Tried first (60k steps, stopped): lr 1e-3, tau 0.01, 1-step returns; evaluation returns
+  # (rise of H, m) 0.28, -0.25, -0.14, -0.12, 0.38, -0.14 at 10k-60k (optimum ~0.54).
+  learning_rate: 3.0e-4   # zoo Hopper-v3
   buffer_size: 300000
   batch_size: 256
   gamma: 0.99
-  tau: 0.01
+  tau: 0.005
   train_freq: 2           # one gradient step per two env steps: 300k steps fit in a session
   gradient_steps: 1
   learning_starts: 5000
   ent_coef: auto
+  replay_buffer_class: NStepReplayBuffer   # 5-step returns: a jump pays off ~50 steps later
+  replay_buffer_kwargs: {n_steps: 5}
   normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
     net_arch: [128, 128]

@@ -2,7 +2,7 @@ config_name: RodJump-v0
 env_id: RodJump-v0
 algo: sac
 seed: 0
-timesteps: 30000
+timesteps: 20000
 hyperparams:
   n_timesteps: 30000
   n_envs: 1
@@ -10,18 +10,20 @@ hyperparams:
   learning_rate: 0.001
   buffer_size: 100000
   batch_size: 256
-  gamma: 0.999
+  gamma: 0.99
   tau: 0.02
   train_freq: 1
   gradient_steps: 1
   learning_starts: 1000
   ent_coef: auto
-  normalize: true
+  normalize:
+    norm_obs: true
+    norm_reward: false
   policy_kwargs:
     net_arch:
     - 64
     - 64
   env_kwargs: {}
   base_env: RodJump-v0
-git_revision: 0b79f6734c6960f4ffe08db5dc90b2be492ccbeb (dirty)
-command: python -m agents.train --env RodJump-v0 --algo sac --seed 0 --timesteps 30000
+git_revision: 65d547fb97f088466e994fccf5dc57654cba4170 (dirty)
+command: python -m agents.train --env RodJump-v0 --algo sac --seed 0 --timesteps 20000
