@@ -133,7 +133,11 @@ class JumpEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial version.
+    * v0: initial version.  Changed before any release (the issues name v0): the toe pin's
+      pull after the interpolated lift-off is given back to the bodies (jump heights +3e-4
+      relative, ``info["lift_off_time"]`` interpolated between physics steps); the
+      blow-up checks run every physics step instead of every control step.  The shipped
+      references and pretrained evaluations were regenerated on this version.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
@@ -283,7 +287,6 @@ class JumpEnv(gym.Env):
         """Run the physics steps of one control step; True if the episode has ended."""
         sim = self.sim
         sim.run(u, n_steps=self.n_substeps)  # stops early at the apex, a collapse, a failure
-        sim.check_failure()
         return sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed())
 
 

@@ -322,11 +322,27 @@ def _record_row(o, rec, com, com_v, grf, mstate, mout, u0):
         o[30 + 2 * n + m] = u0[m]
 
 
+@njit(cache=True)
+def _collapsed(rec, hip_com, collapse_hip_y):
+    """The hip (``hip_com`` below the HAT COM along the HAT) has sunk below
+    ``collapse_hip_y`` or the trunk has tipped past horizontal."""
+    hip_y = rec[3, 2] - hip_com * math.sin(rec[3, 0])
+    return hip_y < collapse_hip_y or not (0.0 < rec[3, 0] < math.pi)
+
+
 # _run_kernel's events (why it returned)
 RAN, LIFT_OFF, APEX, COLLAPSE, MUSCLE_FAILURE, NOT_FINITE, REALLOCATED, SPIN, GAP = range(9)
 # indices of the float status array shared by JumperSimulator and _run_kernel
 _S_TIME, _S_HEEL_OFF, _S_H_MAX, _S_N_PREV, _S_FX_PREV = range(5)
 _N_STATUS = 5
+_NO_RECORD = np.zeros((0, 0))  # ``out`` when nothing is recorded
+_FAILURES = {  # info["failure"] for the events that end a simulation abnormally
+    REALLOCATED: "pymunk reallocated its batch array",  # cannot happen: 5 bodies always fit
+    MUSCLE_FAILURE: "muscle state not finite",
+    NOT_FINITE: "state not finite",
+    SPIN: f"angular velocity above {MAX_ANGULAR_VELOCITY} rad/s",
+    GAP: f"joint gap above {MAX_JOINT_GAP_M * 1e3:.0f} mm",
+}
 N_RECORD = 4 * 6 + 2 + 2 + 2 + 3 * N_MUSCLES  # see _run_kernel's ``out``
 
 
@@ -376,8 +392,7 @@ def _run_kernel(n_steps, u0s, u1s, tss, cspace, cbodies, batch_iterator, batch_d
                 h = com[1] + max(com_v[1], 0.0) ** 2 / (2.0 * g)
                 if h > status[_S_H_MAX]:
                     status[_S_H_MAX] = h
-                hip_y = rec[3, 2] - hip_com * math.sin(rec[3, 0])
-                if hip_y < collapse_hip_y or not (0.0 < rec[3, 0] < math.pi):
+                if _collapsed(rec, hip_com, collapse_hip_y):
                     event = COLLAPSE
         else:
             grf[0] = grf[1] = 0.0
@@ -466,6 +481,7 @@ class JumperSimulator:
         self.total_mass = float(self.mass.sum())
         self.standing_com_height = standing_com_height(body)
         self._torques = np.zeros(4)
+        self._no_switch = np.full((1, N_MUSCLES), self.physics_dt)  # t_switch: no switch
         self._static_cache: dict[bytes, object] = {}
         self._build_space()
         self.record_log = True  # keep step inputs so that pickling can replay them
@@ -755,7 +771,7 @@ class JumperSimulator:
             raise RuntimeError(f"the simulation has failed ({self.failure}); reset it")
         u0 = np.atleast_2d(np.asarray(u_before, dtype=float))
         u1 = u0 if u_after is None else np.atleast_2d(np.asarray(u_after, dtype=float))
-        ts = (np.full((1, N_MUSCLES), self.physics_dt) if t_switch is None
+        ts = (self._no_switch if t_switch is None
               else np.atleast_2d(np.asarray(t_switch, dtype=float)))  # fmt: skip
         rows = {u0.shape[0], u1.shape[0], ts.shape[0]}
         if any(a.shape[1:] != (N_MUSCLES,) for a in (u0, u1, ts)) or (
@@ -767,7 +783,7 @@ class JumperSimulator:
             )
         if self.record_log:
             self._log.append((u0.copy(), u1.copy(), ts.copy(), n_steps))
-        record = np.zeros((0, N_RECORD)) if out is None else out
+        record = _NO_RECORD if out is None else out
         ms = self.muscles
         done = 0
         while done < n_steps and self.failure is None:
@@ -782,26 +798,16 @@ class JumperSimulator:
                 self.total_mass, self.physics_dt, GRAVITY, self.com, self.com_velocity,
                 self.grf, self._flat_phi0, self._hip_com, COLLAPSE_HIP_HEIGHT_M,
                 self._anchors, MAX_ANGULAR_VELOCITY, MAX_JOINT_GAP_M, self._status,
-                record[done:] if out is not None else record,
+                record[done:] if out is not None else _NO_RECORD,
             )  # fmt: skip
             done += taken
             if event == LIFT_OFF:
                 self._lift_off()
                 if out is not None:  # the lift-off step's row as corrected
-                    ms = self.muscles
                     _record_row(out[done - 1], self._rec, self.com, self.com_velocity,
                                 self.grf, ms.state, ms._out, u0[done - 1 if per_step else 0])
                 continue
-            if event == REALLOCATED:  # cannot happen: 5 bodies always fit the first array
-                self.failure = "pymunk reallocated its batch array"
-            elif event == MUSCLE_FAILURE:
-                self.failure = "muscle state not finite"
-            elif event == NOT_FINITE:
-                self.failure = "state not finite"
-            elif event == SPIN:
-                self.failure = f"angular velocity above {MAX_ANGULAR_VELOCITY} rad/s"
-            elif event == GAP:
-                self.failure = f"joint gap above {MAX_JOINT_GAP_M * 1e3:.0f} mm"
+            self.failure = _FAILURES.get(event)
             if event != RAN:
                 break
         return done
@@ -856,8 +862,7 @@ class JumperSimulator:
 
     def collapsed(self) -> bool:
         """The hip has sunk below COLLAPSE_HIP_HEIGHT_M or the trunk tipped past horizontal."""
-        hip_y = self.pos[3, 1] - self.body_params.com_from_distal_m[3] * math.sin(self.phi[3])
-        return bool(hip_y < COLLAPSE_HIP_HEIGHT_M or not (0.0 < self.phi[3] < math.pi))
+        return bool(_collapsed(self._rec, self._hip_com, COLLAPSE_HIP_HEIGHT_M))
 
     def at_apex(self) -> bool:
         return (not self.on_ground) and self.com_velocity[1] <= 0.0
@@ -945,23 +950,15 @@ def simulate(
     sim.record_log = False  # no pickling by replay needed here
     n_max = round(t_max / dt)
     out = np.zeros((n_max, N_RECORD)) if record else None
-    chunk = 20  # check_failure (joint gaps) every chunk of physics steps
-    done = 0
-    if isinstance(schedule, SwitchSchedule):
-        u0s, u1s, tss = step_inputs(schedule, dt, n_max)
-    while done < n_max:
-        if isinstance(schedule, SwitchSchedule):
-            sl = slice(done, min(done + chunk, n_max))
-            n = sl.stop - sl.start
-            done += sim.run(u0s[sl], u1s[sl], tss[sl], n, None if out is None else out[sl])
-        else:  # sampled at the start of every physics step
+    if isinstance(schedule, SwitchSchedule):  # one compiled run; it stops at the apex etc.
+        done = sim.run(*step_inputs(schedule, dt, n_max), n_steps=n_max, out=out)
+    else:  # sampled at the start of every physics step
+        done = 0
+        while done < n_max:
             u = np.clip(np.asarray(schedule(done * dt), dtype=float), 0.0, 1.0)
             done += sim.run(u, n_steps=1, out=None if out is None else out[done : done + 1])
-        if done % chunk == 0:
-            sim.check_failure()
-        if sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed()):
-            break
-    sim.check_failure()
+            if sim.failure is not None or sim.at_apex() or (sim.on_ground and sim.collapsed()):
+                break
     in_flight = not sim.on_ground and sim.failure is None
     apex = sim.height_function() if in_flight else -math.inf
     rec = out[:done] if out is not None else np.zeros((0, N_RECORD))

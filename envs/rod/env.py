@@ -100,7 +100,9 @@ class RodJumpEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial version.
+    * v0: initial version.  Changed before any release (the issues name v0): a rod that
+      drops flat onto the ground no longer reads as a lift-off after the impact (it had ended
+      every lie-down-first episode with a zero-height "flight").
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
