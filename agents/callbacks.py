@@ -38,11 +38,17 @@ class JumpMetricsCallback(BaseCallback):
 
 
 class JumpEvalCallback(EvalCallback):
-    """SB3's EvalCallback that also logs ``eval/height`` and ``eval/fraction_of_optimal``."""
+    """SB3's EvalCallback that also logs ``eval/height`` and ``eval/fraction_of_optimal``.
 
-    def __init__(self, *args, **kwargs) -> None:
+    With ``eval_seed`` every evaluation reseeds the eval env first, so every evaluation sees
+    the same start states: with random starts (RodJump-v0-random-start) the best model is
+    then chosen on the same episodes each time, not on the luck of the draw.
+    """
+
+    def __init__(self, *args, eval_seed: int | None = None, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self._jump_infos: list[dict] = []
+        self.eval_seed = eval_seed
 
     def _log_success_callback(self, locals_: dict, globals_: dict) -> None:
         super()._log_success_callback(locals_, globals_)
@@ -51,6 +57,8 @@ class JumpEvalCallback(EvalCallback):
 
     def _on_step(self) -> bool:
         self._jump_infos = []
+        if self.eval_seed is not None and self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+            self.eval_env.seed(self.eval_seed)
         best_before = self.best_mean_reward
         cont = super()._on_step()
         vn = self.model.get_vec_normalize_env()

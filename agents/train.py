@@ -32,7 +32,8 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
 HYPERPARAMS = Path(__file__).parent / "hyperparams"
 ALGOS = ("ppo", "sac")
-_NON_ALGO_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "base_env")
+_NON_ALGO_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "base_env",
+                  "exploring_starts")
 
 
 def load_config(algo: str, name: str) -> dict[str, Any]:
@@ -62,15 +63,20 @@ def normalize_kwargs(cfg: dict[str, Any]) -> dict[str, bool] | None:
     raise ValueError(f"normalize must be true, false or {{norm_obs, norm_reward}}; got {norm!r}")
 
 
-def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int):
+def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int,
+             exploring_starts: dict[str, Any] | None = None):  # fmt: skip
     def _init():
         import gymnasium as gym
         from stable_baselines3.common.monitor import Monitor
 
         import envs  # noqa: F401
         from agents.scoring import ScoreWrapper, rescale_action
+        from agents.wrappers import ExploringStarts
 
-        env = ScoreWrapper(gym.make(env_id, **env_kwargs))
+        env = gym.make(env_id, **env_kwargs)
+        if exploring_starts:  # training envs only (agents.wrappers)
+            env = ExploringStarts(env, **exploring_starts)
+        env = ScoreWrapper(env)
         # Policies act in [-1, 1] (SB3's Gaussian/tanh policies are centred on 0); the env's
         # [0, 1] excitations/torques are the affine image, so a fresh policy pushes at 50 %.
         env = rescale_action(env)
@@ -82,10 +88,12 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int):
     return _init
 
 
-def make_vec_env(env_id: str, env_kwargs: dict, n_envs: int, seed: int):
+def make_vec_env(env_id: str, env_kwargs: dict, n_envs: int, seed: int,
+                 exploring_starts: dict[str, Any] | None = None):  # fmt: skip
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    return DummyVecEnv([make_env(env_id, env_kwargs, seed, i) for i in range(n_envs)])
+    return DummyVecEnv([make_env(env_id, env_kwargs, seed, i, exploring_starts)
+                        for i in range(n_envs)])  # fmt: skip
 
 
 def git_revision() -> str:
@@ -100,7 +108,7 @@ def git_revision() -> str:
 
 
 def build_callbacks(run_dir: Path, eval_env, cfg: dict, n_envs: int, eval_freq: int,
-                    eval_episodes: int, progress: bool):  # fmt: skip
+                    eval_episodes: int, progress: bool, eval_seed: int | None = None):  # fmt: skip
     from stable_baselines3.common.callbacks import (
         CallbackList,
         CheckpointCallback,
@@ -116,7 +124,7 @@ def build_callbacks(run_dir: Path, eval_env, cfg: dict, n_envs: int, eval_freq: 
     evaluation = JumpEvalCallback(
         eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_freq // n_envs, 1),
         best_model_save_path=str(run_dir), log_path=str(run_dir), deterministic=True,
-        verbose=0,
+        verbose=0, eval_seed=eval_seed,
     )  # fmt: skip
     cbs = [JumpMetricsCallback(), ckpt, evaluation]
     if progress:
@@ -157,7 +165,8 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
         (run_dir / "git_revision.txt").write_text(meta["git_revision"] + "\n")
     env_id, env_kwargs = cfg["base_env"], dict(cfg.get("env_kwargs") or {})
     set_random_seed(seed)
-    venv = make_vec_env(env_id, env_kwargs, int(cfg["n_envs"]), seed)
+    venv = make_vec_env(env_id, env_kwargs, int(cfg["n_envs"]), seed,
+                        cfg.get("exploring_starts"))  # fmt: skip
     eval_env = make_vec_env(env_id, env_kwargs, 1, seed + 10_000)
     algo_cls = {"ppo": PPO, "sac": SAC}[algo]
     kwargs = {k: v for k, v in cfg.items() if k not in _NON_ALGO_KEYS}
@@ -168,6 +177,12 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
         if not (isinstance(name, str) and isinstance(getattr(buffers, name, None), type)):
             raise ValueError(f"unknown replay_buffer_class {name!r} (stable_baselines3 buffers)")
         kwargs["replay_buffer_class"] = getattr(buffers, name)
+        if name == "NStepReplayBuffer":
+            # SB3 discounts n-step returns with the *buffer's* gamma (default 0.99) and ignores
+            # the algorithm's; give it the configured one (or use the algorithm's `n_steps`).
+            rb_kwargs = dict(kwargs.get("replay_buffer_kwargs") or {})
+            rb_kwargs.setdefault("gamma", cfg.get("gamma", 0.99))
+            kwargs["replay_buffer_kwargs"] = rb_kwargs
     ckpts = sorted((run_dir / "checkpoints").glob("model_*_steps.zip"),
                    key=lambda p: int(p.stem.split("_")[1])) if resume else []  # fmt: skip
     if ckpts:
@@ -191,7 +206,7 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
     if cfg.get("normalize", False):
         eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
     callbacks = build_callbacks(run_dir, eval_env, cfg, int(cfg["n_envs"]), eval_freq,
-                                eval_episodes, progress)  # fmt: skip
+                                eval_episodes, progress, eval_seed=seed + 10_000)  # fmt: skip
     remaining = max(int(timesteps) - model.num_timesteps, 0)
     t0 = time.time()
     if remaining > 0:

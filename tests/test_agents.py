@@ -37,6 +37,36 @@ def test_train_resume_and_evaluate_smoke(tmp_path, algo, config):
         assert res["fraction_of_optimal_mean"] is not None
 
 
+def test_exploring_starts_draw_lowering_states_deterministically():
+    import math
+
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from agents.wrappers import ExploringStarts
+
+    def starts(seed):
+        env = ExploringStarts(gym.make("RodJump-v0", start_angle_range=(0.0, 1.55)))
+        out = [env.reset(seed=seed)[1]]
+        out += [env.reset()[1] for _ in range(199)]
+        return [(i["start_angle"], i["start_angular_velocity"]) for i in out]
+
+    a = starts(3)
+    assert a == starts(3) and a != starts(4)
+    p = gym.make("RodJump-v0").unwrapped.params
+    falling = [(th, w) for th, w in a if w != 0.0]
+    assert 70 < len(falling) < 130  # fraction 0.5
+    for th, w in a:
+        assert 0.0 <= th <= 1.55 and w <= 0.0
+        # the speed of a rod released at rest from at most 1.4 rad, with no torque
+        w0_sq = 1.5 * p.gravity / p.length
+        assert w * w <= 2 * w0_sq * max(math.sin(1.4) - math.sin(th), 0.0) + 1e-12
+    with pytest.raises(ValueError, match="fraction"):
+        ExploringStarts(gym.make("RodJump-v0"), fraction=2.0)
+    with pytest.raises(TypeError, match="RodJump"):
+        ExploringStarts(gym.make("Jump-v0"))
+
+
 def test_unknown_config_raises():
     with pytest.raises(ValueError, match="no ppo hyperparameters"):
         load_config("ppo", "Nope-v0")

@@ -161,6 +161,36 @@ def test_dropping_to_the_ground_then_pushing_reaches_the_optimum(theta0):
     assert info["apex_height"] == pytest.approx(optimal_apex_height(env.params, theta0), rel=1e-3)
 
 
+@pytest.mark.parametrize("theta0, omega0, ratio", [(0.52, -2.82, 0.0), (0.2, 3.0, 1.0),
+                                                    (1.3, -0.5, 0.25)])  # fmt: skip
+def test_first_step_reaction_of_a_moving_start_matches_exact(theta0, omega0, ratio):
+    """A reset with an angular velocity starts on the integrator's steady state: the very
+    first step's ground reaction already matches the exact one (it used to miss half the
+    centripetal term, -0.18 m g at -2.82 rad/s, and read as a lift-off)."""
+    from envs.rod.sim import RodSimulator
+
+    p = params(3.0)
+    sim = RodSimulator(p, 2.5e-4)
+    sim.reset(theta0, omega0)
+    tau = ratio * p.max_torque / (M * G * L / 2)
+    for _ in range(3):
+        exact = normal_force_ratio(p, tau, sim.body.angle, sim.body.angular_velocity)
+        _, fy = sim.step(ratio * p.max_torque)
+        assert fy / (M * G) == pytest.approx(exact, abs=2e-3)
+    assert sim.on_ground
+
+
+def test_lowering_from_a_falling_start_reaches_the_optimum():
+    """Falling at 2.82 rad/s (as if released at rest from 1.39 rad), N is only 0.07 m g: zero
+    torque to the ground and a push from there reach the exact optimum."""
+    env = RodJumpEnv()
+    policy = OptimalRodPolicy(env.params)
+    _, info = run_policy(env, lambda o, i: policy(float(o[0]), float(o[1])) if o[4] else 0.0,
+                         0.52, -2.82)  # fmt: skip
+    assert info["apex_height"] == pytest.approx(optimal_apex_height(env.params, 0.52, -2.82),
+                                                rel=2e-3)  # fmt: skip
+
+
 # ---------------------------------------------------------------- gym contract
 def test_registered_and_importable_by_module_path():
     env = gym.make("envs:RodJump-v0")

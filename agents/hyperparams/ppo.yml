@@ -39,8 +39,13 @@ RodJump-v0-random-start:
   policy_kwargs:
     net_arch: [64, 64]
     log_std_init: 0.0
+  # Training only: half the episodes start as if lowering from rest (agents.wrappers).
+  # Tried before: gSDE (use_sde, sde_sample_freq -1, log_std_init -1.5): 40-70 % at 250k.
+  exploring_starts: {fraction: 0.5, release_angle_max: 1.4}
   env_kwargs:
-    start_angle_range: [0.0, 1.5707963]   # uniform start angles: lowering first is optimal
+    # Uniform start angles, from all of which lowering first is optimal.  Up to 1.55 rad: from
+    # above ~1.565 rad the rod takes longer than the 3 s time limit to fall and push.
+    start_angle_range: [0.0, 1.55]
 
 Jump-v0:
   n_timesteps: 2000000

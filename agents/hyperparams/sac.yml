@@ -37,8 +37,11 @@ RodJump-v0-random-start:
   normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
     net_arch: [64, 64]
+  # Training only: half the episodes start as if lowering from rest (agents.wrappers).
+  # (Without: 58.5 % of the optimum at 60k steps, seed 0: the policy pushed at once.)
+  exploring_starts: {fraction: 0.5, release_angle_max: 1.4}
   env_kwargs:
-    start_angle_range: [0.0, 1.5707963]
+    start_angle_range: [0.0, 1.55]   # see ppo.yml
 
 Jump-v0:
   n_timesteps: 300000
@@ -49,15 +52,21 @@ Jump-v0:
   learning_rate: 3.0e-4   # zoo Hopper-v3
   buffer_size: 300000
   batch_size: 256
+  # Tried (seed 0, stopped at 120k steps, eval % of optimum at 120k): gamma 0.999, 77.2 %;
+  # gamma 0.999 with target_entropy -24 (saturated, bang-bang-like excitations), 75.9 %;
+  # this config had 78.6 % at 120k and 81.2 % at 300k.  All three lift off early (0.35-0.39 s).
   gamma: 0.99
   tau: 0.005
   train_freq: 2           # one gradient step per two env steps: 300k steps fit in a session
   gradient_steps: 1
   learning_starts: 5000
   ent_coef: auto
-  replay_buffer_class: NStepReplayBuffer   # 5-step returns: a jump pays off ~50 steps later
-  replay_buffer_kwargs: {n_steps: 5}
+  # 5-step returns (SB3's NStepReplayBuffer, discounted with gamma).  Seed 0 was run with
+  # replay_buffer_class NStepReplayBuffer and {n_steps: 5}: the same, as that buffer's own
+  # gamma defaults to 0.99 (agents.train now hands it the configured gamma).
+  n_steps: 5
   normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
     net_arch: [128, 128]
   env_kwargs: {}
+

@@ -102,7 +102,10 @@ class RodJumpEnv(gym.Env):
 
     * v0: initial version.  Changed before any release (the issues name v0): a rod that
       drops flat onto the ground no longer reads as a lift-off after the impact (it had ended
-      every lie-down-first episode with a zero-height "flight").
+      every lie-down-first episode with a zero-height "flight").  A reset with a non-zero
+      ``angular_velocity`` starts on the integrator's steady state, so the first step's
+      ground reaction is right (it missed half the centripetal term and a falling start with
+      a small reaction read as a lift-off at t = 0).
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}

@@ -75,10 +75,19 @@ class RodSimulator:
         space.sleep_time_threshold = math.inf
         body = pymunk.Body(p.mass, p.mass * p.length**2 / 12.0)
         half = p.length / 2
+        # Start on the integrator's steady state for a rod turning at theta_dot: Chipmunk folds
+        # the pin's full position correction into the velocity, so in steady state the COM
+        # velocity carries an inward term (1/2) theta_dot^2 (L/2) dt and the COM sits outward
+        # of the circle by (1/2) theta_dot^2 (L/2) dt^2.  Starting exactly on the circle with
+        # the tangential velocity instead makes the first step's reaction miss half the
+        # centripetal term (-0.18 m g at 2.8 rad/s, enough to read as a lift-off).
+        dt, c, s = self.physics_dt, math.cos(theta), math.sin(theta)
+        inward_v = 0.5 * theta_dot**2 * half * dt
+        outward_x = inward_v * dt
         body.angle = theta
-        body.position = (half * math.cos(theta), half * math.sin(theta))
+        body.position = ((half + outward_x) * c, (half + outward_x) * s)
         body.angular_velocity = theta_dot
-        body.velocity = (-half * math.sin(theta) * theta_dot, half * math.cos(theta) * theta_dot)
+        body.velocity = (-half * s * theta_dot - inward_v * c, half * c * theta_dot - inward_v * s)
         pin = pymunk.PivotJoint(space.static_body, body, (0.0, 0.0), (-half, 0.0))
         pin.error_bias = PIN_ERROR_BIAS
         pin.max_bias = math.inf
@@ -129,7 +138,7 @@ class RodSimulator:
             self.on_ground = False
             # N of a step belongs to its midpoint; N = 0 lies between the last two midpoints.
             frac = self._last_fy / (self._last_fy - fy) if self._last_fy > 0.0 else 0.0
-            self.lift_off_time = self.time - 0.5 * dt + frac * dt
+            self.lift_off_time = max(self.time - 0.5 * dt + frac * dt, 0.0)
             self.lift_off_angle = body.angle + body.angular_velocity * (frac - 0.5) * dt
             self.flight_height = self.height_function()
             self.space.step(dt)
