@@ -66,8 +66,10 @@ def _make_env(cfg: dict, **extra):
     return rescale_action(ScoreWrapper(gym.make(cfg["env_id"], **kwargs)))
 
 
-def run_episode(model, norm, env, seed: int, record: bool = False) -> dict[str, Any]:
-    obs, info = env.reset(seed=seed)
+def run_episode(model, norm, env, seed: int, record: bool = False,
+                options: dict[str, Any] | None = None) -> dict[str, Any]:  # fmt: skip
+    obs, info = env.reset(seed=seed, options=options)
+    start_angle = info.get("start_angle")
     rows, frames = [], []
     while True:
         o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
@@ -84,13 +86,31 @@ def run_episode(model, norm, env, seed: int, record: bool = False) -> dict[str, 
             break
     return {"height": float(info["height"]), "fraction_of_optimal": info["fraction_of_optimal"],
             "optimal_height": info["optimal_height"], "lift_off_time": info.get("lift_off_time"),
-            "rows": rows, "frames": frames}  # fmt: skip
+            "start_angle": start_angle, "rows": rows, "frames": frames}  # fmt: skip
 
 
-def evaluate(model_dir: Path, episodes: int = 5, seed: int = 0) -> dict[str, Any]:
+def start_angle_grid(cfg: dict, n: int) -> list[float]:
+    """``n`` evenly spaced RodJump-v0 start angles over the run's ``start_angle_range``."""
+    if cfg["env_id"] != "RodJump-v0":
+        raise ValueError(f"start angles are a RodJump-v0 option, not {cfg['env_id']}")
+    if n < 1:
+        raise ValueError(f"need at least one start angle, got {n}")
+    lo, hi = (cfg["hyperparams"].get("env_kwargs") or {}).get("start_angle_range") or (0.0, 0.0)
+    return [float(a) for a in np.linspace(lo, hi, n)]
+
+
+def evaluate(model_dir: Path, episodes: int = 5, seed: int = 0,
+             start_angles: int | None = None) -> dict[str, Any]:  # fmt: skip
+    """Deterministic episodes: ``episodes`` seeded resets, or (RodJump-v0) one episode from
+    each of ``start_angles`` evenly spaced start angles of the run's range."""
     model, cfg, norm = load_agent(model_dir)
     env = _make_env(cfg)
-    eps = [run_episode(model, norm, env, seed + k) for k in range(episodes)]
+    if start_angles is not None:
+        grid = start_angle_grid(cfg, start_angles)
+        eps = [run_episode(model, norm, env, seed, options={"angle": a}) for a in grid]
+        episodes = len(grid)
+    else:
+        eps = [run_episode(model, norm, env, seed + k) for k in range(episodes)]
     fr = [e["fraction_of_optimal"] for e in eps if e["fraction_of_optimal"] is not None]
     return {
         "model_dir": str(model_dir), "env_id": cfg["env_id"], "config": cfg["config_name"],
@@ -100,6 +120,8 @@ def evaluate(model_dir: Path, episodes: int = 5, seed: int = 0) -> dict[str, Any
         "optimal_height_per_episode": [e["optimal_height"] for e in eps],
         "fraction_of_optimal_mean": float(np.mean(fr)) if fr else None,
         "fraction_of_optimal_per_episode": fr,
+        "fraction_of_optimal_min": float(min(fr)) if fr else None,
+        "start_angle_per_episode": grid if start_angles is not None else None,
         "lift_off_time_mean": float(np.mean([e["lift_off_time"] for e in eps
                                              if e["lift_off_time"] is not None] or [math.nan])),
     }  # fmt: skip
@@ -116,16 +138,21 @@ def write_report(model_dir: Path, out: Path) -> Path:
     model, cfg, norm = load_agent(model_dir)
     out.mkdir(parents=True, exist_ok=True)
     env = _make_env(cfg, render_mode="rgb_array")
-    ep = run_episode(model, norm, env, 0, record=True)
+    # Random start angles: show the start where lowering first matters (0.8 rad).
+    random_start = bool((cfg["hyperparams"].get("env_kwargs") or {}).get("start_angle_range"))
+    ep = run_episode(model, norm, env, 0, record=True,
+                     options={"angle": 0.8} if random_start else None)  # fmt: skip
     env_id = cfg["env_id"]
-    stem = f"{env_id}-{cfg['algo']}"
+    stem = f"{cfg.get('config_name', env_id)}-{cfg['algo']}"
+    start = f", start angle {ep['start_angle']:.2f} rad" if random_start else ""
     t = np.array([r[0] for r in ep["rows"]])
     act = np.array([r[1] for r in ep["rows"]])
     grf = np.array([r[2] for r in ep["rows"]])
     lines = [
-        f"# {cfg['algo'].upper()} on {env_id} against the optimum",
+        f"# {cfg['algo'].upper()} on {cfg.get('config_name', env_id)} against the optimum",
         "",
-        f"Model: `{model_dir}`; deterministic episode, seed 0; machine {platform.machine()}.",
+        f"Model: `{model_dir}`; deterministic episode, seed 0{start}; "
+        f"machine {platform.machine()}.",
         "",
         f"* height: {ep['height']:.4f} m; optimum {ep['optimal_height']:.4f} m; "
         f"fraction {ep['fraction_of_optimal']:.3f}; lift-off {ep['lift_off_time']}",
@@ -188,7 +215,8 @@ def write_report(model_dir: Path, out: Path) -> Path:
         renv = env.unwrapped
         fig, ax = plt.subplots(figsize=(7, 3))
         ax.step(t, act[:, 0], where="post", label="policy")
-        data, _ = rollout(renv, OptimalRodPolicy(renv.params), 0.0, opt_frames)
+        data, _ = rollout(renv, OptimalRodPolicy(renv.params), ep["start_angle"] or 0.0,
+                          opt_frames)  # fmt: skip
         ax.step(data[:, 0], data[:, 2], where="pre", ls=":", label="exact optimum")
         ax.set_ylabel("torque / T_max")
         ax.set_xlabel("time (s)")
@@ -216,10 +244,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--report", type=Path, default=None, help="write a report into this folder")
+    ap.add_argument("--start-angles", type=int, default=None, metavar="N",
+                    help="RodJump-v0: one episode from each of N evenly spaced start angles "
+                         "of the run's start_angle_range (instead of --episodes)")  # fmt: skip
     args = ap.parse_args(argv)
-    res = evaluate(args.model_dir, args.episodes, args.seed)
+    res = evaluate(args.model_dir, args.episodes, args.seed, args.start_angles)
     fr = res["fraction_of_optimal_mean"]
-    pct = f"{fr * 100:.1f} % of optimum" if fr is not None else "no optimum shipped"
+    worst = res["fraction_of_optimal_min"]
+    pct = (f"{fr * 100:.1f} % of optimum, worst episode {worst * 100:.1f} %" if fr is not None
+           else "no optimum shipped")  # fmt: skip
     print(f"{res['env_id']} {res['algo']} seed {res['seed']}: height {res['height_mean']:.4f} m"
           f" ({pct}), lift-off {res['lift_off_time_mean']:.3f} s, "
           f"{res['episodes']} deterministic episodes")  # fmt: skip

@@ -14,9 +14,12 @@ class ExploringStarts(gym.Wrapper):
 
     At each reset the start angle ``theta`` is drawn from the env's ``start_angle_range``.  With
     probability ``fraction`` the rod is then given the angular velocity it would have at
-    ``theta`` after falling without torque from rest at a higher angle ``theta_1`` (uniform in
-    ``[theta, max(theta, release_angle_max)]``): ``theta'^2 = 2 w0^2 (sin theta_1 - sin theta)``,
-    ``w0^2 = 3 g / (2 L)`` (``optimal.rod``).  The others start at rest, as in the task.
+    ``theta`` after falling without torque from rest at a higher angle ``theta_1`` in
+    ``[theta, max(theta, release_angle_max)]``: ``theta'^2 = 2 w0^2 (sin theta_1 - sin theta)``,
+    ``w0^2 = 3 g / (2 L)`` (``optimal.rod``).  ``draw="release_angle"`` takes ``theta_1``
+    uniform (slow falls are rare); ``draw="speed"`` takes the speed uniform between 0 and that
+    of a release at ``release_angle_max`` (slow falls, the states where lowering begins, are
+    common).  The others start at rest, as in the task.
     Such states are exactly those a rod lowering itself from rest passes through, and with
     ``theta_1 < pi / 2`` its ground reaction stays positive (a freely falling rod released at
     ``pi / 2`` just touches N = 0 at ``sin theta = 1/3``), so the foot stays on the ground.
@@ -32,9 +35,12 @@ class ExploringStarts(gym.Wrapper):
     stream from the env's), so seeded runs stay deterministic.
     """
 
-    def __init__(self, env: gym.Env, fraction: float = 0.5,
-                 release_angle_max: float = 1.4) -> None:  # fmt: skip
+    def __init__(self, env: gym.Env, fraction: float = 0.5, release_angle_max: float = 1.4,
+                 draw: str = "release_angle") -> None:  # fmt: skip
         super().__init__(env)
+        if draw not in ("speed", "release_angle"):
+            raise ValueError(f"draw must be 'speed' or 'release_angle', got {draw!r}")
+        self.draw = draw
         if not 0.0 <= float(fraction) <= 1.0:
             raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
         if not 0.0 <= float(release_angle_max) < math.pi / 2:
@@ -55,9 +61,15 @@ class ExploringStarts(gym.Wrapper):
             theta = float(self._rng.uniform(lo, hi))
             opts["angle"], opts["angular_velocity"] = theta, 0.0
             if self._rng.random() < self.fraction:
-                theta_1 = float(self._rng.uniform(theta, max(theta, self.release_angle_max)))
-                p = u.params
-                w0_sq = 1.5 * p.gravity / p.length
-                opts["angular_velocity"] = -math.sqrt(
-                    max(2.0 * w0_sq * (math.sin(theta_1) - math.sin(theta)), 0.0))
+                w0_sq = 1.5 * u.params.gravity / u.params.length
+
+                def speed(theta_1: float) -> float:
+                    return math.sqrt(max(2.0 * w0_sq * (math.sin(theta_1) - math.sin(theta)), 0))
+
+                top = max(theta, self.release_angle_max)
+                if self.draw == "speed":
+                    w = float(self._rng.uniform(0.0, speed(top)))
+                else:
+                    w = speed(float(self._rng.uniform(theta, top)))
+                opts["angular_velocity"] = -w
         return self.env.reset(seed=seed, options=opts or None)

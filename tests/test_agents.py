@@ -67,6 +67,22 @@ def test_exploring_starts_draw_lowering_states_deterministically():
         ExploringStarts(gym.make("Jump-v0"))
 
 
+def test_start_angle_grid_evaluation():
+    from agents.evaluate import start_angle_grid
+
+    cfg = {"env_id": "RodJump-v0", "hyperparams": {"env_kwargs": {"start_angle_range": [0, 1.5]}}}
+    assert start_angle_grid(cfg, 3) == [0.0, 0.75, 1.5]
+    with pytest.raises(ValueError, match="RodJump-v0 option"):
+        start_angle_grid({"env_id": "Jump-v0", "hyperparams": {}}, 3)
+    with pytest.raises(ValueError, match="at least one"):
+        start_angle_grid(cfg, 0)
+    model_dir = PRETRAINED / "RodJump-v0-ppo"  # trained from lying flat: no range, angle 0
+    if model_dir.exists():
+        res = evaluate(model_dir, start_angles=2)
+        assert res["episodes"] == 2 and res["start_angle_per_episode"] == [0.0, 0.0]
+        assert res["fraction_of_optimal_min"] == pytest.approx(res["fraction_of_optimal_mean"])
+
+
 def test_unknown_config_raises():
     with pytest.raises(ValueError, match="no ppo hyperparameters"):
         load_config("ppo", "Nope-v0")
@@ -78,5 +94,7 @@ def test_unknown_config_raises():
                          else [], ids=lambda p: p.name)  # fmt: skip
 def test_pretrained_models_reproduce_their_recorded_height(model_dir):
     recorded = json.loads((model_dir / "evaluation.json").read_text())
-    res = evaluate(model_dir, episodes=recorded["episodes"], seed=recorded.get("eval_seed", 0))
+    grid = recorded.get("start_angle_per_episode")
+    res = evaluate(model_dir, episodes=recorded["episodes"], seed=recorded.get("eval_seed", 0),
+                   start_angles=len(grid) if grid else None)  # fmt: skip
     assert res["height_mean"] == pytest.approx(recorded["height_mean"], rel=1e-2)

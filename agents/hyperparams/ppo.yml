@@ -41,7 +41,7 @@ RodJump-v0-random-start:
     log_std_init: 0.0
   # Training only: half the episodes start as if lowering from rest (agents.wrappers).
   # Tried before: gSDE (use_sde, sde_sample_freq -1, log_std_init -1.5): 40-70 % at 250k.
-  exploring_starts: {fraction: 0.5, release_angle_max: 1.4}
+  exploring_starts: {fraction: 0.5, release_angle_max: 1.4, draw: speed}
   env_kwargs:
     # Uniform start angles, from all of which lowering first is optimal.  Up to 1.55 rad: from
     # above ~1.565 rad the rod takes longer than the 3 s time limit to fall and push.

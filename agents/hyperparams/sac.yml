@@ -39,7 +39,7 @@ RodJump-v0-random-start:
     net_arch: [64, 64]
   # Training only: half the episodes start as if lowering from rest (agents.wrappers).
   # (Without: 58.5 % of the optimum at 60k steps, seed 0: the policy pushed at once.)
-  exploring_starts: {fraction: 0.5, release_angle_max: 1.4}
+  exploring_starts: {fraction: 0.5, release_angle_max: 1.4, draw: release_angle}
   env_kwargs:
     start_angle_range: [0.0, 1.55]   # see ppo.yml
 
