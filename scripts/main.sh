@@ -26,7 +26,11 @@ for posture in ("squat", "preferred", "deep"):
 PY
 for d in agents/pretrained/*-*/; do
   [ -d "$d" ] || continue
-  python -m agents.evaluate "$d" --episodes 5 --report runs/reports/agents
+  case "$d" in
+    *random-start*) episodes=(--start-angles 32) ;;  # one episode from each of 32 start angles
+    *) episodes=(--episodes 5) ;;
+  esac
+  python -m agents.evaluate "$d" "${episodes[@]}" --report runs/reports/agents
 done
 python -m agents.train --env RodJump-v0 --algo ppo --seed 0 --timesteps 20000 --eval-freq 5000 \
   --no-progress

@@ -1,0 +1,35 @@
+config_name: RodJump-v0-random-start
+env_id: RodJump-v0
+algo: ppo
+seed: 2
+timesteps: 400000
+hyperparams:
+  base_env: RodJump-v0
+  n_timesteps: 400000
+  n_envs: 4
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 128
+  gamma: 0.999
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  clip_range: 0.2
+  normalize: true
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    log_std_init: 0.0
+  exploring_starts:
+    fraction: 0.5
+    release_angle_max: 1.4
+    draw: speed
+  env_kwargs:
+    start_angle_range:
+    - 0.0
+    - 1.55
+git_revision: 5f588af61fab7569a6f79e87e125f34c50ca83ec (dirty)
+command: python -m agents.train --env RodJump-v0-random-start --algo ppo --seed 2
+  --timesteps 400000

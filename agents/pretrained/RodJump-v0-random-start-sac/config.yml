@@ -1,0 +1,36 @@
+config_name: RodJump-v0-random-start
+env_id: RodJump-v0
+algo: sac
+seed: 0
+timesteps: 60000
+hyperparams:
+  base_env: RodJump-v0
+  n_timesteps: 60000
+  n_envs: 1
+  policy: MlpPolicy
+  learning_rate: 0.001
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.995
+  tau: 0.02
+  train_freq: 1
+  gradient_steps: 1
+  learning_starts: 1000
+  ent_coef: auto
+  normalize:
+    norm_obs: true
+    norm_reward: false
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+  exploring_starts:
+    fraction: 0.5
+    release_angle_max: 1.4
+  env_kwargs:
+    start_angle_range:
+    - 0.0
+    - 1.55
+git_revision: 3d680e7c4e15cc548aad571d4755cac87812fab0 (dirty)
+command: python -m agents.train --env RodJump-v0-random-start --algo sac --seed 0
+  --timesteps 60000
