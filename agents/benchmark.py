@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from agents.evaluate import evaluate
+from agents.evaluate import evaluate, start_angle_range
 from agents.train import train
 
 # The configurations whose best run of each algo is shipped in agents/pretrained/.
@@ -35,7 +35,7 @@ def evaluate_run(run_dir: Path, episodes: int) -> dict:
     """The benchmark's evaluation of a run's best model (seeded; a start-angle grid for runs
     with random start angles)."""
     meta = yaml.safe_load((Path(run_dir) / "config.yml").read_text())
-    if (meta["hyperparams"].get("env_kwargs") or {}).get("start_angle_range"):
+    if start_angle_range(meta) is not None:
         return evaluate(run_dir, seed=1000, start_angles=START_ANGLE_GRID)
     return evaluate(run_dir, episodes, seed=1000)
 

@@ -89,13 +89,18 @@ def run_episode(model, norm, env, seed: int, record: bool = False,
             "start_angle": start_angle, "rows": rows, "frames": frames}  # fmt: skip
 
 
+def start_angle_range(cfg: dict) -> tuple[float, float] | None:
+    """The run's RodJump-v0 ``start_angle_range`` (None: every episode starts lying flat)."""
+    return (cfg["hyperparams"].get("env_kwargs") or {}).get("start_angle_range")
+
+
 def start_angle_grid(cfg: dict, n: int) -> list[float]:
     """``n`` evenly spaced RodJump-v0 start angles over the run's ``start_angle_range``."""
     if cfg["env_id"] != "RodJump-v0":
         raise ValueError(f"start angles are a RodJump-v0 option, not {cfg['env_id']}")
     if n < 1:
         raise ValueError(f"need at least one start angle, got {n}")
-    lo, hi = (cfg["hyperparams"].get("env_kwargs") or {}).get("start_angle_range") or (0.0, 0.0)
+    lo, hi = start_angle_range(cfg) or (0.0, 0.0)
     return [float(a) for a in np.linspace(lo, hi, n)]
 
 
@@ -139,7 +144,7 @@ def write_report(model_dir: Path, out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     env = _make_env(cfg, render_mode="rgb_array")
     # Random start angles: show the start where lowering first matters (0.8 rad).
-    random_start = bool((cfg["hyperparams"].get("env_kwargs") or {}).get("start_angle_range"))
+    random_start = start_angle_range(cfg) is not None
     ep = run_episode(model, norm, env, 0, record=True,
                      options={"angle": 0.8} if random_start else None)  # fmt: skip
     env_id = cfg["env_id"]

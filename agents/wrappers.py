@@ -8,6 +8,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from optimal.rod import _speed_sq  # the energy integral of optimal.rod
+
 
 class ExploringStarts(gym.Wrapper):
     """RodJump-v0 episodes that may start already falling ("exploring starts").
@@ -61,10 +63,9 @@ class ExploringStarts(gym.Wrapper):
             theta = float(self._rng.uniform(lo, hi))
             opts["angle"], opts["angular_velocity"] = theta, 0.0
             if self._rng.random() < self.fraction:
-                w0_sq = 1.5 * u.params.gravity / u.params.length
 
-                def speed(theta_1: float) -> float:
-                    return math.sqrt(max(2.0 * w0_sq * (math.sin(theta_1) - math.sin(theta)), 0))
+                def speed(theta_1: float) -> float:  # torque-free fall from rest at theta_1
+                    return math.sqrt(max(_speed_sq(u.params, 0.0, theta_1, 0.0, theta), 0.0))
 
                 top = max(theta, self.release_angle_max)
                 if self.draw == "speed":
