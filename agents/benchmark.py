@@ -6,7 +6,9 @@
 Trains every (config, algo, seed) with :mod:`agents.train`, evaluates the best model with
 :mod:`agents.evaluate` (deterministic episodes), appends one record per run to
 ``results.json`` (env_id, config, algo, seed, timesteps, wall_time_s, jump_height,
-fraction_of_optimal) and rewrites ``results.md``, the table the README includes.
+fraction_of_optimal) and rewrites ``results.md``, the table the README includes.  A new run
+of a (config, algo, seed) replaces that seed's record; ``--record RUN`` does the same for a
+run trained (or resumed) by hand.
 """
 
 from __future__ import annotations
@@ -29,6 +31,15 @@ EXPORTED_CONFIGS = ("Jump-v0", "RodJump-v0", "RodJump-v0-random-start")
 # Runs with random start angles are scored from this many evenly spaced start angles (the
 # target is a fraction of the optimum *from each start*).
 START_ANGLE_GRID = 32
+
+
+def replace_record(records: list[dict], rec: dict) -> list[dict]:
+    """``records`` with ``rec`` in place of any record of the same run, or of the same config,
+    algo and seed (a rerun of a seed, e.g. after a config change, supersedes the old run)."""
+    key = (rec["config"], rec["algo"], rec["seed"])
+    keep = [r for r in records
+            if r["run_dir"] != rec["run_dir"] and (r["config"], r["algo"], r["seed"]) != key]
+    return [*keep, rec]
 
 
 def evaluate_run(run_dir: Path, episodes: int) -> dict:
@@ -120,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
         "--record",
         type=Path,
         default=None,
-        help="evaluate this existing run folder and (re)place its record",
+        help="evaluate this existing run folder; it replaces the record of its config/algo/seed",
     )
     ap.add_argument(
         "--export",
@@ -148,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
                "fraction_of_optimal": ev["fraction_of_optimal_mean"],
                "fraction_of_optimal_min": ev["fraction_of_optimal_min"],
                "run_dir": str(run_dir), "machine": machine}  # fmt: skip
-        records = [r for r in records if r["run_dir"] != str(run_dir)] + [rec]
+        records = replace_record(records, rec)
         results.write_text(json.dumps(records, indent=1))
         (args.out / "results.md").write_text(table(records))
         print(json.dumps(rec))
@@ -170,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
                        "run_dir": str(run_dir), "machine": machine}  # fmt: skip
                 # Re-read before writing: another benchmark may have added records meanwhile.
                 records = json.loads(results.read_text()) if results.exists() else []
-                records.append(rec)
+                records = replace_record(records, rec)
                 results.write_text(json.dumps(records, indent=1))
                 (args.out / "results.md").write_text(table(records))
                 print(json.dumps(rec))

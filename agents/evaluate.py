@@ -58,12 +58,15 @@ def _make_env(cfg: dict, **extra):
     import gymnasium as gym
 
     import envs  # noqa: F401
-    from agents.scoring import ScoreWrapper, rescale_action
+    from agents.scoring import ScoreWrapper, rescale_action, time_feature
 
     kwargs = dict(cfg["hyperparams"].get("env_kwargs") or {})
     kwargs.update(extra)
-    # The same action rescaling as in training (agents.train.make_env).
-    return rescale_action(ScoreWrapper(gym.make(cfg["env_id"], **kwargs)))
+    # The same observation and action wrappers as in training (agents.train.make_env).
+    env = ScoreWrapper(gym.make(cfg["env_id"], **kwargs))
+    if cfg["hyperparams"].get("time_feature"):
+        env = time_feature(env)
+    return rescale_action(env)
 
 
 def run_episode(model, norm, env, seed: int, record: bool = False,

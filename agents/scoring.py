@@ -71,6 +71,32 @@ class ScoreWrapper(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
+def episode_steps(env: gym.Env) -> int:
+    """The number of control steps after which the env truncates an episode."""
+    u = env.unwrapped
+    if hasattr(u, "time_limit"):  # RodJump-v0
+        limit = float(u.time_limit)
+    else:  # Jump-v0
+        from envs.jumper.env import TIME_LIMIT_S
+
+        limit = TIME_LIMIT_S
+    return round(limit / float(u.dt))
+
+
+def time_feature(env: gym.Env) -> gym.Env:
+    """Append the remaining time, 1 - step / episode_steps (sb3-contrib's TimeFeatureWrapper;
+    Pardo et al. 2018, "Time limits in reinforcement learning").
+
+    With it the time limit is part of the state: a truncation is a true terminal, and with
+    gamma = 1 no state loops onto itself (a rod lying still would otherwise be a fixed point
+    of the Bellman backup, whose value nothing pins down).  Applied to training and
+    evaluation envs alike (config key ``time_feature``), as the policy reads the feature.
+    """
+    from sb3_contrib.common.wrappers import TimeFeatureWrapper
+
+    return TimeFeatureWrapper(env, max_steps=episode_steps(env))
+
+
 def rescale_action(env: gym.Env) -> gym.Env:
     """The env's [0, 1] actions seen as [-1, 1] (float32 bounds, no precision warning)."""
     shape = env.action_space.shape

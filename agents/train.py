@@ -1,6 +1,7 @@
 """Train PPO or SAC (stable-baselines3) on RodJump-v0 or Jump-v0, monitored in TensorBoard.
 
     python -m agents.train --env Jump-v0 --algo ppo --seed 0 [--timesteps N]
+    python -m agents.train --env Jump-v0 --algo sac --seed 0 --hyperparams gamma=1.0
     python -m agents.train --resume runs/Jump-v0/ppo/0_20261213-071500
 
 Hyperparameters come from ``agents/hyperparams/<algo>.yml`` keyed by the config name
@@ -18,6 +19,7 @@ for the deterministic evaluation episodes, and ``charts/steps_per_second``.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import time
@@ -33,7 +35,7 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 HYPERPARAMS = Path(__file__).parent / "hyperparams"
 ALGOS = ("ppo", "sac")
 _NON_ALGO_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "base_env",
-                  "exploring_starts")
+                  "exploring_starts", "passive_starts", "time_feature", "eval_start_angles")
 
 
 def load_config(algo: str, name: str) -> dict[str, Any]:
@@ -64,19 +66,28 @@ def normalize_kwargs(cfg: dict[str, Any]) -> dict[str, bool] | None:
 
 
 def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int,
-             exploring_starts: dict[str, Any] | None = None):  # fmt: skip
+             exploring_starts: dict[str, Any] | None = None,
+             passive_starts: dict[str, Any] | None = None,
+             use_time_feature: bool = False,
+             start_angle_cycle: list[float] | None = None):  # fmt: skip
     def _init():
         import gymnasium as gym
         from stable_baselines3.common.monitor import Monitor
 
         import envs  # noqa: F401
-        from agents.scoring import ScoreWrapper, rescale_action
-        from agents.wrappers import ExploringStarts
+        from agents.scoring import ScoreWrapper, rescale_action, time_feature
+        from agents.wrappers import ExploringStarts, PassiveStarts, StartAngleCycle
 
         env = gym.make(env_id, **env_kwargs)
         if exploring_starts:  # training envs only (agents.wrappers)
             env = ExploringStarts(env, **exploring_starts)
+        if passive_starts:  # training envs only (agents.wrappers)
+            env = PassiveStarts(env, **passive_starts)
+        if start_angle_cycle:  # the evaluation env that picks the best model
+            env = StartAngleCycle(env, start_angle_cycle)
         env = ScoreWrapper(env)
+        if use_time_feature:  # training and evaluation envs (agents.scoring.time_feature)
+            env = time_feature(env)
         # Policies act in [-1, 1] (SB3's Gaussian/tanh policies are centred on 0); the env's
         # [0, 1] excitations/torques are the affine image, so a fresh policy pushes at 50 %.
         env = rescale_action(env)
@@ -89,10 +100,14 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int,
 
 
 def make_vec_env(env_id: str, env_kwargs: dict, n_envs: int, seed: int,
-                 exploring_starts: dict[str, Any] | None = None):  # fmt: skip
+                 exploring_starts: dict[str, Any] | None = None,
+                 passive_starts: dict[str, Any] | None = None,
+                 use_time_feature: bool = False,
+                 start_angle_cycle: list[float] | None = None):  # fmt: skip
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    return DummyVecEnv([make_env(env_id, env_kwargs, seed, i, exploring_starts)
+    return DummyVecEnv([make_env(env_id, env_kwargs, seed, i, exploring_starts, passive_starts,
+                                 use_time_feature, start_angle_cycle)
                         for i in range(n_envs)])  # fmt: skip
 
 
@@ -134,9 +149,13 @@ def build_callbacks(run_dir: Path, eval_env, cfg: dict, n_envs: int, eval_freq: 
 
 def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
           run_root: Path = Path("runs"), eval_freq: int = 10000, eval_episodes: int = 5,
-          progress: bool = True, resume: Path | None = None, n_envs: int | None = None
-          ) -> Path:  # fmt: skip
-    """Train (or resume) one run; returns its run folder."""
+          progress: bool = True, resume: Path | None = None, n_envs: int | None = None,
+          overrides: dict[str, Any] | None = None) -> Path:  # fmt: skip
+    """Train (or resume) one run; returns its run folder.
+
+    ``overrides`` replace hyperparameters of the config (``--hyperparams KEY=VALUE``); the
+    resolved config in the run folder records them, and ``--resume`` reads it back.
+    """
     import torch
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.utils import set_random_seed
@@ -151,6 +170,7 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
         timesteps = timesteps or meta["timesteps"]
     else:
         cfg = load_config(algo, env_name)
+        cfg.update(overrides or {})
         if n_envs is not None:
             cfg["n_envs"] = n_envs
         timesteps = timesteps or int(cfg["n_timesteps"])
@@ -160,14 +180,26 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
         meta = {"config_name": env_name, "env_id": cfg["base_env"], "algo": algo, "seed": seed,
                 "timesteps": timesteps, "hyperparams": cfg, "git_revision": git_revision(),
                 "command": f"python -m agents.train --env {env_name} --algo {algo} "
-                           f"--seed {seed} --timesteps {timesteps}"}  # fmt: skip
+                           f"--seed {seed} --timesteps {timesteps}"
+                           + "".join(f" --hyperparams '{k}={json.dumps(v)}'"
+                                     for k, v in (overrides or {}).items())}  # fmt: skip
         (run_dir / "config.yml").write_text(yaml.safe_dump(meta, sort_keys=False))
         (run_dir / "git_revision.txt").write_text(meta["git_revision"] + "\n")
     env_id, env_kwargs = cfg["base_env"], dict(cfg.get("env_kwargs") or {})
     set_random_seed(seed)
     venv = make_vec_env(env_id, env_kwargs, int(cfg["n_envs"]), seed,
-                        cfg.get("exploring_starts"))  # fmt: skip
-    eval_env = make_vec_env(env_id, env_kwargs, 1, seed + 10_000)
+                        cfg.get("exploring_starts"), cfg.get("passive_starts"),
+                        bool(cfg.get("time_feature")))  # fmt: skip
+    cycle = None
+    if cfg.get("eval_start_angles"):  # validation starts covering the range (agents.wrappers)
+        from agents.wrappers import StartAngleCycle
+
+        lo, hi = env_kwargs["start_angle_range"]
+        cycle = StartAngleCycle.bin_midpoints(lo, hi, int(cfg["eval_start_angles"]))
+        eval_episodes = len(cycle)
+    eval_env = make_vec_env(env_id, env_kwargs, 1, seed + 10_000,
+                            use_time_feature=bool(cfg.get("time_feature")),
+                            start_angle_cycle=cycle)  # fmt: skip
     algo_cls = {"ppo": PPO, "sac": SAC}[algo]
     kwargs = {k: v for k, v in cfg.items() if k not in _NON_ALGO_KEYS}
     if "replay_buffer_class" in kwargs:  # named in the YAML, e.g. NStepReplayBuffer
@@ -224,6 +256,20 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
     return run_dir
 
 
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+    """``["gamma=1.0", "policy_kwargs={net_arch: [64, 64]}"]`` -> a dict (values read as YAML)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--hyperparams takes KEY=VALUE, got {item!r}")
+        try:
+            out[key.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise ValueError(f"--hyperparams {item!r}: value is not YAML ({exc})") from exc
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="Train PPO/SAC on the jumping environments.")
     ap.add_argument("--env", default="Jump-v0", help="config name in the hyperparams YAML")
@@ -236,9 +282,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=Path, default=Path("runs"))
     ap.add_argument("--resume", type=Path, default=None, help="run folder to continue")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--hyperparams", nargs="+", default=[], metavar="KEY=VALUE",
+                    help="override config values (YAML), e.g. gamma=1.0 learning_rate=1e-3")
     args = ap.parse_args(argv)
+    if args.resume is not None and args.hyperparams:
+        ap.error("--hyperparams cannot change a resumed run (its config.yml is reused)")
+    try:
+        overrides = parse_overrides(args.hyperparams)
+    except ValueError as exc:
+        ap.error(str(exc))
     train(args.env, args.algo, args.seed, args.timesteps, args.runs, args.eval_freq,
-          args.eval_episodes, not args.no_progress, args.resume, args.n_envs)  # fmt: skip
+          args.eval_episodes, not args.no_progress, args.resume, args.n_envs,
+          overrides)  # fmt: skip
     return 0
 
 

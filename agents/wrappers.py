@@ -1,4 +1,5 @@
-"""Training-only wrappers (never used for evaluation or scoring)."""
+"""Wrappers used in training only: its episodes, and its evaluation env that picks the best
+model.  Never used by ``agents.evaluate`` or the benchmark's scoring."""
 
 from __future__ import annotations
 
@@ -74,3 +75,87 @@ class ExploringStarts(gym.Wrapper):
                     w = speed(float(self._rng.uniform(theta, top)))
                 opts["angular_velocity"] = -w
         return self.env.reset(seed=seed, options=opts or None)
+
+
+class PassiveStarts(gym.Wrapper):
+    """Jump-v0 episodes that may start part-way into a passive sink from the squat.
+
+    With probability ``fraction`` a reset is followed by ``k`` control steps with every
+    excitation at zero, ``k`` uniform in ``1 .. round(max_time / dt)``; the agent's episode
+    begins in the state reached (the jumper relaxed and sinking, its muscles deactivating).
+    The other episodes start in the static squat, as in the task.  The prefix steps are
+    simulator calls, not agent steps: SB3 never sees them and does not count them.
+
+    This is the jumper's counterpart of :class:`ExploringStarts` (a torque-free release of the
+    rod): a counter-movement begins by letting go, and the first step of letting go from the
+    squat is punished at once (H falls) while its pay-off comes a few hundred ms later, so
+    small changes around "push at once" do not find it.  From a state that is already sinking
+    the question is only when and how hard to brake and push.  A prefix that ends the episode
+    (a collapse) is discarded and the episode starts in the squat.
+
+    Scoring is unaffected: Pandy's jump height does not depend on the start, and evaluation
+    envs never have this wrapper.  Draws come from a generator seeded from the ``seed`` given
+    to ``reset`` (a separate stream from the env's), so seeded runs stay deterministic.
+    """
+
+    def __init__(self, env: gym.Env, fraction: float = 0.5, max_time: float = 0.2) -> None:
+        super().__init__(env)
+        if type(env.unwrapped).__name__ != "JumpEnv":
+            raise TypeError("PassiveStarts needs a Jump-v0 env")
+        if not 0.0 <= float(fraction) <= 1.0:
+            raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
+        dt = float(env.unwrapped.dt)
+        if not dt <= float(max_time) <= 1.0:
+            raise ValueError(f"max_time must lie in [{dt}, 1] s, got {max_time!r}")
+        self.fraction = float(fraction)
+        self.max_steps = round(float(max_time) / dt)
+        self._rng = np.random.default_rng()
+        self._relax = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None:
+            self._rng = np.random.default_rng([int(seed), 0x5EED])
+        obs, info = self.env.reset(seed=seed, options=options)
+        if self._rng.random() >= self.fraction:
+            return obs, info
+        k = int(self._rng.integers(1, self.max_steps + 1))
+        for _ in range(k):
+            obs, _, term, trunc, info = self.env.step(self._relax)
+            if term or trunc:
+                return self.env.reset(options=options)
+        return obs, dict(info, passive_steps=k)
+
+
+class StartAngleCycle(gym.Wrapper):
+    """RodJump-v0 validation episodes from a fixed list of start angles, in turn.
+
+    Episode ``k`` after a seeded reset starts at rest at ``angles[k % len(angles)]``.  Given to
+    the training's evaluation env (config key ``eval_start_angles: N``: the midpoints of N
+    equal bins of the start-angle range, so not the scoring grid of
+    ``agents.evaluate --start-angles``), every evaluation covers the whole range, the lowest
+    starts included, instead of a few random ones.
+    """
+
+    def __init__(self, env: gym.Env, angles: list[float]) -> None:
+        super().__init__(env)
+        if not hasattr(env.unwrapped, "start_angle_range"):
+            raise TypeError("StartAngleCycle needs a RodJump-v0 env")
+        if len(angles) == 0:
+            raise ValueError("need at least one start angle")
+        self.angles = [float(a) for a in angles]
+        self._k = 0
+
+    @staticmethod
+    def bin_midpoints(lo: float, hi: float, n: int) -> list[float]:
+        if n < 1:
+            raise ValueError(f"need at least one start angle, got {n}")
+        return [lo + (hi - lo) * (i + 0.5) / n for i in range(n)]
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None:
+            self._k = 0
+        opts = dict(options or {})
+        if "angle" not in opts:
+            opts["angle"] = self.angles[self._k % len(self.angles)]
+            self._k += 1
+        return self.env.reset(seed=seed, options=opts)

@@ -11,7 +11,7 @@ import yaml
 pytest.importorskip("stable_baselines3")
 
 from agents.evaluate import evaluate
-from agents.train import load_config, train
+from agents.train import load_config, main, parse_overrides, train
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "agents" / "pretrained"
 
@@ -67,6 +67,85 @@ def test_exploring_starts_draw_lowering_states_deterministically():
         ExploringStarts(gym.make("Jump-v0"))
 
 
+def test_passive_starts_begin_in_a_relaxed_sink_deterministically():
+    import gymnasium as gym
+    import numpy as np
+
+    import envs  # noqa: F401
+    from agents.wrappers import PassiveStarts
+
+    def starts(seed, fraction=0.5):
+        env = PassiveStarts(gym.make("Jump-v0"), fraction=fraction, max_time=0.25)
+        out = [env.reset(seed=seed)]
+        out += [env.reset() for _ in range(39)]
+        return [(o, i) for o, i in out]
+
+    a = starts(3)
+    assert [i.get("passive_steps") for _, i in a] == [i.get("passive_steps") for _, i in starts(3)]
+    assert all(np.array_equal(o, o2) for (o, _), (o2, _) in zip(a, starts(3), strict=True))
+    squat = gym.make("Jump-v0").reset(seed=0)[0]
+    k = [i.get("passive_steps") for _, i in a]
+    assert 8 < sum(x is not None for x in k) < 32  # fraction 0.5
+    for o, i in a:
+        if i.get("passive_steps") is None:
+            np.testing.assert_array_equal(o, squat)
+        else:
+            assert 1 <= i["passive_steps"] <= 25
+            assert i["time"] == pytest.approx(0.01 * i["passive_steps"])
+            # relaxed: activations fall towards their floor; sinking: COM lower, moving down
+            assert np.all(o[8:16] <= squat[8:16]) and o[8:16].sum() < squat[8:16].sum()
+            assert o[26] < squat[26] and o[28] < 0.0
+    assert all(i.get("passive_steps") is None for _, i in starts(3, fraction=0.0))
+    with pytest.raises(ValueError, match="max_time"):
+        PassiveStarts(gym.make("Jump-v0"), max_time=0.0)
+    with pytest.raises(TypeError, match="Jump-v0"):
+        PassiveStarts(gym.make("RodJump-v0"))
+
+
+@pytest.mark.parametrize("env_id, steps", [("RodJump-v0", 300), ("Jump-v0", 200)])
+def test_time_feature_runs_from_one_to_zero_at_the_time_limit(env_id, steps):
+    import gymnasium as gym
+    import numpy as np
+
+    import envs  # noqa: F401
+    from agents.scoring import episode_steps, time_feature
+
+    env = time_feature(gym.make(env_id))
+    assert episode_steps(env) == steps
+    obs, _ = env.reset(seed=0)
+    assert obs[-1] == 1.0
+    if env_id == "Jump-v0":  # holding the static squat's excitations keeps it standing
+        action = env.unwrapped.static_excitation.astype(np.float32)
+    else:  # no torque: the rod lies on the ground until the time limit
+        action = np.zeros(1, np.float32)
+    for k in range(1, steps + 1):
+        obs, _, term, trunc, _ = env.step(action)
+        assert obs[-1] == pytest.approx(1.0 - k / steps)
+        assert not term and trunc == (k == steps)
+
+
+def test_model_selection_cycles_through_validation_start_angles(tmp_path):
+    import gymnasium as gym
+    import numpy as np
+
+    import envs  # noqa: F401
+    from agents.wrappers import StartAngleCycle
+
+    env = StartAngleCycle(gym.make("RodJump-v0", start_angle_range=(0.0, 1.55)), [0.1, 0.2, 0.3])
+    angles = [env.reset(seed=1)[1]["start_angle"]]
+    angles += [env.reset()[1]["start_angle"] for _ in range(3)]
+    assert angles == [0.1, 0.2, 0.3, 0.1]
+    assert env.reset(seed=2)[1]["start_angle"] == 0.1  # every evaluation starts the list again
+    assert env.reset(options={"angle": 0.7})[1]["start_angle"] == 0.7
+    mid = StartAngleCycle.bin_midpoints(0.0, 1.55, 16)
+    assert mid[0] == pytest.approx(1.55 / 32) and mid[-1] == pytest.approx(1.55 - 1.55 / 32)
+    run = train("RodJump-v0-random-start", "ppo", seed=0, timesteps=512, run_root=tmp_path,
+                eval_freq=200, eval_episodes=1, progress=False, n_envs=1,
+                overrides={"eval_start_angles": 3, "n_steps": 256})  # fmt: skip
+    ev = np.load(run / "evaluations.npz")
+    assert ev["results"].shape[1] == 3  # one validation episode per start angle
+
+
 def test_start_angle_grid_evaluation():
     from agents.evaluate import start_angle_grid
 
@@ -83,11 +162,48 @@ def test_start_angle_grid_evaluation():
         assert res["fraction_of_optimal_min"] == pytest.approx(res["fraction_of_optimal_mean"])
 
 
+def test_a_rerun_of_a_seed_replaces_its_benchmark_record():
+    from agents.benchmark import replace_record
+
+    def rec(config, seed, run):
+        return {"config": config, "algo": "ppo", "seed": seed, "run_dir": run}
+
+    old = [rec("RodJump-v0", 0, "a"), rec("RodJump-v0", 1, "b"), rec("Jump-v0", 0, "c")]
+    new = replace_record(old, rec("RodJump-v0", 0, "d"))
+    assert sorted(r["run_dir"] for r in new) == ["b", "c", "d"]
+    assert len(replace_record(new, rec("RodJump-v0", 0, "d"))) == 3  # re-recording a run
+
+
 def test_unknown_config_raises():
     with pytest.raises(ValueError, match="no ppo hyperparameters"):
         load_config("ppo", "Nope-v0")
     with pytest.raises(ValueError, match="unknown algo"):
         load_config("a2c", "RodJump-v0")
+
+
+def test_hyperparameter_overrides_reach_the_model_and_the_run_record(tmp_path):
+    assert parse_overrides(["gamma=1.0", "policy_kwargs={net_arch: [8, 8]}"]) == {
+        "gamma": 1.0, "policy_kwargs": {"net_arch": [8, 8]}}  # fmt: skip
+    with pytest.raises(ValueError, match="KEY=VALUE"):
+        parse_overrides(["gamma"])
+    run = train("RodJump-v0", "sac", seed=0, timesteps=200, run_root=tmp_path, eval_freq=1000,
+                eval_episodes=1, progress=False,
+                overrides={"gamma": 1.0, "target_entropy": -0.5, "time_feature": True,
+                           "replay_buffer_kwargs": {"handle_timeout_termination": False}},
+                )  # fmt: skip
+    meta = yaml.safe_load((run / "config.yml").read_text())
+    assert meta["hyperparams"]["gamma"] == 1.0 and meta["hyperparams"]["target_entropy"] == -0.5
+    assert "--hyperparams 'gamma=1.0'" in meta["command"]
+    from stable_baselines3 import SAC
+
+    model = SAC.load(str(run / "final_model.zip"), device="cpu")
+    assert model.gamma == 1.0 and model.target_entropy == -0.5
+    assert model.observation_space.shape == (6,)  # the rod's 5 + the time feature
+    assert not model.replay_buffer.handle_timeout_termination
+    res = evaluate(run, episodes=1)  # evaluation adds the same time feature
+    assert res["fraction_of_optimal_mean"] is not None
+    with pytest.raises(SystemExit):  # a resumed run keeps its recorded config
+        main(["--resume", str(run), "--hyperparams", "gamma=0.5"])
 
 
 @pytest.mark.parametrize("model_dir", sorted(PRETRAINED.glob("*-*")) if PRETRAINED.exists()

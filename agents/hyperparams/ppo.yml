@@ -27,7 +27,11 @@ RodJump-v0-random-start:
   policy: MlpPolicy
   n_steps: 512
   batch_size: 128
-  gamma: 0.999
+  # Undiscounted, the task's own objective.  With 0.999 a lowering that takes ~0.2-0.4 s is
+  # worth 1-9 % less than its height gain says, about what lowering gains from the lowest
+  # starts (scripts/discount_bias.py): 3 seeds pushed at once from below 0.1-0.25 rad, worst
+  # starts 90.0 / 87.2 / 95.2 %.  Episodes end at the apex (<= 3 s), so returns stay finite.
+  gamma: 1.0
   gae_lambda: 0.95
   n_epochs: 10
   # With ent_coef 0 and log_std_init -1 both seeds settled on "push at once" (77.6 %: the
@@ -42,6 +46,11 @@ RodJump-v0-random-start:
   # Training only: half the episodes start as if lowering from rest (agents.wrappers).
   # Tried before: gSDE (use_sde, sde_sample_freq -1, log_std_init -1.5): 40-70 % at 250k.
   exploring_starts: {fraction: 0.5, release_angle_max: 1.4, draw: speed}
+  # The best model is picked on 16 validation starts spread over the range (agents.wrappers.
+  # StartAngleCycle), not on 5 random ones: with those, seed 2's pick pushed at once from
+  # 0.1-0.15 rad (worst start 92.6 %) although its 250k, 300k and 400k checkpoints lowered
+  # first from every start above 0.05 rad (worst 97.5 %).
+  eval_start_angles: 16
   env_kwargs:
     # Uniform start angles, from all of which lowering first is optimal.  Up to 1.55 rad: from
     # above ~1.565 rad the rod takes longer than the 3 s time limit to fall and push.

@@ -22,13 +22,22 @@ RodJump-v0:
 
 RodJump-v0-random-start:
   base_env: RodJump-v0
-  n_timesteps: 60000
+  n_timesteps: 150000
   n_envs: 1
   policy: MlpPolicy
   learning_rate: 1.0e-3
   buffer_size: 100000
   batch_size: 256
-  gamma: 0.995           # falling from 90 deg to flat takes up to ~1.5 s (150 steps)
+  # Undiscounted, with the remaining time in the observation (agents.scoring.time_feature) and
+  # time-limit truncations as terminals.  Tried (seed 0): gamma 0.995 (65.5 % at 150k; with
+  # it pushing at once beats the optimum's discounted return from every start up to 0.5 rad,
+  # scripts/discount_bias.py); gamma 1 or 0.999 without the time feature: the rod lay still
+  # until the time limit in every training episode from ~35k steps on (-78 % of the optimum
+  # at 10k-50k), also with truncations as terminals: lying still loops onto itself, so its
+  # value is a fixed point of the backup that nothing pins down.
+  gamma: 1.0
+  time_feature: true
+  replay_buffer_kwargs: {handle_timeout_termination: false}
   tau: 0.02
   train_freq: 1
   gradient_steps: 1
@@ -55,6 +64,11 @@ Jump-v0:
   # Tried (seed 0, stopped at 120k steps, eval % of optimum at 120k): gamma 0.999, 77.2 %;
   # gamma 0.999 with target_entropy -24 (saturated, bang-bang-like excitations), 75.9 %;
   # this config had 78.6 % at 120k and 81.2 % at 300k.  All three lift off early (0.35-0.39 s).
+  # gamma 0.99 is biased: with it the discounted return of this SAC policy (0.389) beats
+  # PPO's (0.380) and the optimum's (0.249) (scripts/discount_bias.py).  Undiscounted runs
+  # (seed 0, stopped; this config: 78.1 % at 100k, 78.7 % at 130k) learned more slowly:
+  # gamma 1, 70.2 % / 71.2 %; gamma 1, target_entropy -4, 70.7 % / 75.4 %; the same with
+  # passive starts (agents.wrappers.PassiveStarts, fraction 0.5, up to 0.25 s), 67.0 % at 100k.
   gamma: 0.99
   tau: 0.005
   train_freq: 2           # one gradient step per two env steps: 300k steps fit in a session

@@ -1,0 +1,120 @@
+"""How the discount factor moves the optimum of the jumping tasks (why the configs use gamma 1).
+
+    python scripts/discount_bias.py
+
+The tasks' objective is the undiscounted return (the rise of H to the apex).  An RL algorithm
+maximises the *discounted* return instead; with gamma < 1 a later lift-off is worth less, and
+a counter-movement (negative rewards first, larger positive ones later) even more so.  This
+script prints the discounted return of fixed policies:
+
+* RodJump-v0 from rest at several start angles: "push at once" (full torque) against the exact
+  optimal feedback policy (``optimal.rod.OptimalRodPolicy``: lower to the horizontal first).
+  A ratio above 1 means that gamma's objective prefers pushing at once to the optimum.
+* Jump-v0: the shipped PPO and SAC models and the bang-bang reference (``optimal/reference``),
+  each action held for a control step as in ``optimal.bangbang.replay``.
+
+Everything is deterministic; no training.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+from pathlib import Path
+
+import numpy as np
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+
+GAMMAS = (0.99, 0.995, 0.999, 1.0)
+ROD_STARTS_RAD = (0.05, 0.1, 0.25, 0.5, 0.8, 1.2, 1.5)
+PRETRAINED = Path(__file__).resolve().parents[1] / "agents" / "pretrained"
+
+
+def _gamma_header(other_columns: int) -> str:
+    head = " | ".join(f"gamma {g}" for g in GAMMAS) + " |\n"
+    return head + "|" + "---|" * (other_columns + len(GAMMAS))
+
+
+def discounted(rewards: list[float], gamma: float) -> float:
+    return float(sum(r * gamma**t for t, r in enumerate(rewards)))
+
+
+def _episode(env, policy, options=None) -> tuple[list[float], dict]:
+    obs, info = env.reset(seed=0, options=options)
+    rewards = []
+    while True:
+        obs, r, term, trunc, info = env.step(policy(obs))
+        rewards.append(float(r))
+        if term or trunc:
+            return rewards, info
+
+
+def rod_table() -> None:
+    from envs.rod.env import RodJumpEnv
+    from optimal.rod import OptimalRodPolicy
+
+    env = RodJumpEnv()
+    opt = OptimalRodPolicy(env.sim.params)
+
+    def optimal(obs):
+        return np.array([opt(float(obs[0]), float(obs[1]))], dtype=np.float32)
+
+    def push(obs):
+        return np.ones(1, dtype=np.float32)
+
+    print("RodJump-v0 from rest: discounted return of 'push at once' / that of the optimum")
+    print("| start (rad) | push / optimum, undiscounted | " + _gamma_header(2))
+    for th0 in ROD_STARTS_RAD:
+        rp, _ = _episode(env, push, {"angle": th0})
+        ro, _ = _episode(env, optimal, {"angle": th0})
+        cells = []
+        for g in GAMMAS:
+            dp, do = discounted(rp, g), discounted(ro, g)
+            cells.append(f"{dp / do:.3f}" if do > 0 else f"optimum {do:.3f} m")
+        print(f"| {th0:.2f} | {sum(rp):.4f} m / {sum(ro):.4f} m | " + " | ".join(cells) + " |")
+
+
+def jump_table() -> None:
+    from agents.evaluate import _make_env, load_agent
+    from envs.jumper.env import JumpEnv
+    from optimal.bangbang import load_reference
+
+    rows = []
+    for name in ("Jump-v0-ppo", "Jump-v0-sac"):
+        model, cfg, norm = load_agent(PRETRAINED / name)
+        env = _make_env(cfg)
+
+        def policy(obs, model=model, norm=norm):
+            o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
+            return model.predict(o, deterministic=True)[0][0]
+
+        rows.append((f"pretrained {name}", *_episode(env, policy)))
+    ref = load_reference()
+    env = JumpEnv()
+    n_sub = 20
+    clock = {"t": 0.0}
+
+    def bang_bang(obs):
+        t = clock["t"]
+        clock["t"] += env.dt
+        sub = [ref.excitation(t + (i + 0.5) * env.dt / n_sub) for i in range(n_sub)]
+        return np.mean(sub, axis=0)
+
+    rows.append(("bang-bang reference", *_episode(env, bang_bang)))
+    print("\nJump-v0: discounted return (m) of each policy")
+    print("| policy | jump height (m) | lift-off (s) | steps | " + _gamma_header(4))
+    for name, rewards, info in rows:
+        cells = [f"{info['jump_height']:.4f}", f"{info['lift_off_time']:.3f}", str(len(rewards))]
+        cells += [f"{discounted(rewards, g):.4f}" for g in GAMMAS]
+        print(f"| {name} | " + " | ".join(cells) + " |")
+
+
+def main() -> None:
+    rod_table()
+    jump_table()
+    print(f"\n(control step 0.01 s; machine: {platform.machine()}, {os.cpu_count()} cores)")
+
+
+if __name__ == "__main__":
+    main()
