@@ -49,7 +49,8 @@ RodJump-v0-random-start:
   # The best model is picked on 16 validation starts spread over the range (agents.wrappers.
   # StartAngleCycle), not on 5 random ones: with those, seed 2's pick pushed at once from
   # 0.1-0.15 rad (worst start 92.6 %) although its 250k, 300k and 400k checkpoints lowered
-  # first from every start above 0.05 rad (worst 97.5 %).
+  # first from every start above 0.05 rad (worst 97.5 %).  With it (the same training runs,
+  # identical to the digit): worst starts 99.8 / 99.7 / 95.1 % (seeds 0 / 1 / 2).
   eval_start_angles: 16
   env_kwargs:
     # Uniform start angles, from all of which lowering first is optimal.  Up to 1.55 rad: from

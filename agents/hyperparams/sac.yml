@@ -34,7 +34,8 @@ RodJump-v0-random-start:
   # scripts/discount_bias.py); gamma 1 or 0.999 without the time feature: the rod lay still
   # until the time limit in every training episode from ~35k steps on (-78 % of the optimum
   # at 10k-50k), also with truncations as terminals: lying still loops onto itself, so its
-  # value is a fixed point of the backup that nothing pins down.
+  # value is a fixed point of the backup that nothing pins down.  This config: 99.3 / 96.3 /
+  # 96.3 % from 32 start angles (seeds 0 / 1 / 2), each start up to 1.5 rad >= 98.8 %.
   gamma: 1.0
   time_feature: true
   replay_buffer_kwargs: {handle_timeout_termination: false}

@@ -1,7 +1,7 @@
 config_name: RodJump-v0-random-start
 env_id: RodJump-v0
 algo: ppo
-seed: 2
+seed: 0
 timesteps: 400000
 hyperparams:
   base_env: RodJump-v0
@@ -10,7 +10,7 @@ hyperparams:
   policy: MlpPolicy
   n_steps: 512
   batch_size: 128
-  gamma: 0.999
+  gamma: 1.0
   gae_lambda: 0.95
   n_epochs: 10
   ent_coef: 0.01
@@ -26,10 +26,11 @@ hyperparams:
     fraction: 0.5
     release_angle_max: 1.4
     draw: speed
+  eval_start_angles: 16
   env_kwargs:
     start_angle_range:
     - 0.0
     - 1.55
-git_revision: 5f588af61fab7569a6f79e87e125f34c50ca83ec (dirty)
-command: python -m agents.train --env RodJump-v0-random-start --algo ppo --seed 2
+git_revision: 2c48cdcb0e97359ca18ff70b2e484c5f62c86718 (dirty)
+command: python -m agents.train --env RodJump-v0-random-start --algo ppo --seed 0
   --timesteps 400000

@@ -2,7 +2,7 @@ config_name: RodJump-v0-random-start
 env_id: RodJump-v0
 algo: sac
 seed: 0
-timesteps: 60000
+timesteps: 150000
 hyperparams:
   base_env: RodJump-v0
   n_timesteps: 60000
@@ -11,7 +11,7 @@ hyperparams:
   learning_rate: 0.001
   buffer_size: 100000
   batch_size: 256
-  gamma: 0.995
+  gamma: 1.0
   tau: 0.02
   train_freq: 1
   gradient_steps: 1
@@ -27,10 +27,15 @@ hyperparams:
   exploring_starts:
     fraction: 0.5
     release_angle_max: 1.4
+    draw: release_angle
   env_kwargs:
     start_angle_range:
     - 0.0
     - 1.55
-git_revision: 3d680e7c4e15cc548aad571d4755cac87812fab0 (dirty)
-command: python -m agents.train --env RodJump-v0-random-start --algo sac --seed 0
-  --timesteps 60000
+  time_feature: true
+  replay_buffer_kwargs:
+    handle_timeout_termination: false
+git_revision: 2c48cdcb0e97359ca18ff70b2e484c5f62c86718 (dirty)
+command: 'python -m agents.train --env RodJump-v0-random-start --algo sac --seed 0
+  --timesteps 150000 --hyperparams ''gamma=1.0'' --hyperparams ''time_feature=true''
+  --hyperparams ''replay_buffer_kwargs={"handle_timeout_termination": false}'''
