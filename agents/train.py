@@ -194,6 +194,8 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
     if cfg.get("eval_start_angles"):  # validation starts covering the range (agents.wrappers)
         from agents.wrappers import StartAngleCycle
 
+        if "start_angle_range" not in env_kwargs:
+            raise ValueError("eval_start_angles needs env_kwargs.start_angle_range (RodJump-v0)")
         lo, hi = env_kwargs["start_angle_range"]
         cycle = StartAngleCycle.bin_midpoints(lo, hi, int(cfg["eval_start_angles"]))
         eval_episodes = len(cycle)

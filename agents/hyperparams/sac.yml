@@ -70,6 +70,7 @@ Jump-v0:
   # (seed 0, stopped; this config: 78.1 % at 100k, 78.7 % at 130k) learned more slowly:
   # gamma 1, 70.2 % / 71.2 %; gamma 1, target_entropy -4, 70.7 % / 75.4 %; the same with
   # passive starts (agents.wrappers.PassiveStarts, fraction 0.5, up to 0.25 s), 67.0 % at 100k.
+  # gamma 1 with the time feature and truncations as terminals: 72.1 % at 100k.
   gamma: 0.99
   tau: 0.005
   train_freq: 2           # one gradient step per two env steps: 300k steps fit in a session
