@@ -58,15 +58,13 @@ def _make_env(cfg: dict, **extra):
     import gymnasium as gym
 
     import envs  # noqa: F401
-    from agents.scoring import ScoreWrapper, rescale_action, time_feature
+    from agents.scoring import agent_view
 
     kwargs = dict(cfg["hyperparams"].get("env_kwargs") or {})
     kwargs.update(extra)
     # The same observation and action wrappers as in training (agents.train.make_env).
-    env = ScoreWrapper(gym.make(cfg["env_id"], **kwargs))
-    if cfg["hyperparams"].get("time_feature"):
-        env = time_feature(env)
-    return rescale_action(env)
+    use_time_feature = bool(cfg["hyperparams"].get("time_feature"))
+    return agent_view(gym.make(cfg["env_id"], **kwargs), use_time_feature)
 
 
 def run_episode(model, norm, env, seed: int, record: bool = False,

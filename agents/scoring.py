@@ -74,13 +74,7 @@ class ScoreWrapper(gym.Wrapper):
 def episode_steps(env: gym.Env) -> int:
     """The number of control steps after which the env truncates an episode."""
     u = env.unwrapped
-    if hasattr(u, "time_limit"):  # RodJump-v0
-        limit = float(u.time_limit)
-    else:  # Jump-v0
-        from envs.jumper.env import TIME_LIMIT_S
-
-        limit = TIME_LIMIT_S
-    return round(limit / float(u.dt))
+    return round(float(u.time_limit) / float(u.dt))
 
 
 def time_feature(env: gym.Env) -> gym.Env:
@@ -95,6 +89,15 @@ def time_feature(env: gym.Env) -> gym.Env:
     from sb3_contrib.common.wrappers import TimeFeatureWrapper
 
     return TimeFeatureWrapper(env, max_steps=episode_steps(env))
+
+
+def agent_view(env: gym.Env, use_time_feature: bool = False) -> gym.Env:
+    """The env as the agents see it, in training and evaluation alike: scored
+    (:class:`ScoreWrapper`), optionally with the time feature, actions in [-1, 1]."""
+    env = ScoreWrapper(env)
+    if use_time_feature:
+        env = time_feature(env)
+    return rescale_action(env)
 
 
 def rescale_action(env: gym.Env) -> gym.Env:

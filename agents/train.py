@@ -75,7 +75,7 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int,
         from stable_baselines3.common.monitor import Monitor
 
         import envs  # noqa: F401
-        from agents.scoring import ScoreWrapper, rescale_action, time_feature
+        from agents.scoring import agent_view
         from agents.wrappers import ExploringStarts, PassiveStarts, StartAngleCycle
 
         env = gym.make(env_id, **env_kwargs)
@@ -85,12 +85,10 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int,
             env = PassiveStarts(env, **passive_starts)
         if start_angle_cycle:  # the evaluation env that picks the best model
             env = StartAngleCycle(env, start_angle_cycle)
-        env = ScoreWrapper(env)
-        if use_time_feature:  # training and evaluation envs (agents.scoring.time_feature)
-            env = time_feature(env)
-        # Policies act in [-1, 1] (SB3's Gaussian/tanh policies are centred on 0); the env's
-        # [0, 1] excitations/torques are the affine image, so a fresh policy pushes at 50 %.
-        env = rescale_action(env)
+        # Scored, optionally with the time feature; policies act in [-1, 1] (SB3's Gaussian/tanh
+        # policies are centred on 0), the env's [0, 1] excitations/torques being the affine
+        # image, so a fresh policy pushes at 50 %.
+        env = agent_view(env, use_time_feature)
         env = Monitor(env, info_keywords=("height", "fraction_of_optimal"))
         env.reset(seed=seed + rank)
         env.action_space.seed(seed + rank)

@@ -342,6 +342,13 @@ class Reference:
         """Excitations (8,) in MUSCLES order at time ``t`` (s)."""
         return self.schedule.excitation(t)
 
+    def held_excitation(self, t: float, dt: float, n_sub: int = 20) -> np.ndarray:
+        """The excitations to hold over the control step ``[t, t + dt]``: their mean over the
+        step (a switch inside the step gives the fraction of the step the muscle is on)."""
+        schedule = self.schedule
+        sub = [schedule.excitation(t + (i + 0.5) * dt / n_sub) for i in range(n_sub)]
+        return np.mean(sub, axis=0)
+
 
 def reference_path(env_id: str = ENV_ID, posture: str = "squat") -> Path:
     return REFERENCE_DIR / f"{env_id}-{posture}.json"
@@ -451,10 +458,8 @@ def replay(ref: Reference, control_dt: float = 0.01) -> dict[str, float]:
     env = JumpEnv(control_dt=control_dt, physics_dt=ref.physics_dt, posture=ref.posture)
     env.reset(seed=0)
     t, info = 0.0, {}
-    n_sub = 20
     while True:
-        sub = [ref.excitation(t + (i + 0.5) * control_dt / n_sub) for i in range(n_sub)]
-        _, _, term, trunc, info = env.step(np.mean(sub, axis=0))
+        _, _, term, trunc, info = env.step(ref.held_excitation(t, control_dt))
         t += control_dt
         if term or trunc:
             break

@@ -11,7 +11,7 @@ script prints the discounted return of fixed policies:
   optimal feedback policy (``optimal.rod.OptimalRodPolicy``: lower to the horizontal first).
   A ratio above 1 means that gamma's objective prefers pushing at once to the optimum.
 * Jump-v0: the shipped PPO and SAC models and the bang-bang reference (``optimal/reference``),
-  each action held for a control step as in ``optimal.bangbang.replay``.
+  each control step holding ``Reference.held_excitation`` as ``optimal.bangbang.replay`` does.
 
 Everything is deterministic; no training.
 """
@@ -92,14 +92,9 @@ def jump_table() -> None:
         rows.append((f"pretrained {name}", *_episode(env, policy)))
     ref = load_reference()
     env = JumpEnv()
-    n_sub = 20
-    clock = {"t": 0.0}
 
     def bang_bang(obs):
-        t = clock["t"]
-        clock["t"] += env.dt
-        sub = [ref.excitation(t + (i + 0.5) * env.dt / n_sub) for i in range(n_sub)]
-        return np.mean(sub, axis=0)
+        return ref.held_excitation(env.sim.time, env.dt)
 
     rows.append(("bang-bang reference", *_episode(env, bang_bang)))
     print("\nJump-v0: discounted return (m) of each policy")

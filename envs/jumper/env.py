@@ -161,6 +161,7 @@ class JumpEnv(gym.Env):
         self.n_substeps = check_dt_multiple(control_dt, physics_dt)
         self.dt = float(control_dt)
         self.physics_dt = float(physics_dt)
+        self.time_limit = TIME_LIMIT_S  # s, truncation time (fixed for Jump-v0)
         self.posture = posture
         self.reward_mode = reward_mode
         self.reset_noise_scale = float(reset_noise_scale)
@@ -209,7 +210,7 @@ class JumpEnv(gym.Env):
         sim = self.sim
         terminated = self._advance(u)
         h = sim.height_function() if sim.failure is None else self._h_prev
-        truncated = (not terminated) and sim.time >= TIME_LIMIT_S - 1e-9
+        truncated = (not terminated) and sim.time >= self.time_limit - 1e-9
         done = terminated or truncated
         if self.reward_mode == "dense":
             reward = h - self._h_prev
