@@ -5,10 +5,10 @@
 A model folder holds ``best_model.zip`` (or ``model.zip``), ``vecnormalize.pkl`` (optional)
 and ``config.yml`` (written by ``agents.train``).  Prints and writes, per episode and on
 average, the height (apex gain for the rod, Pandy's jump height for the jumper), the fraction
-of the optimum and the lift-off time.  ``--report`` also writes a Markdown report with figures
-comparing the policy with the optimum (for Jump-v0: excitations against the bang-bang
-reference like Pandy's Fig. 8, segment angles, ground reaction forces) and a side-by-side
-stick-figure animation (GIF).
+of the optimum, the lift-off time and the countermovement depth.  ``--report`` also writes a
+Markdown report with figures comparing the policy with the optimum (for Jump-v0: excitations
+against the bang-bang reference like Pandy's Fig. 8, segment angles, ground reaction forces)
+and a side-by-side stick-figure animation (GIF).
 """
 
 from __future__ import annotations
@@ -71,11 +71,13 @@ def run_episode(model, norm, env, seed: int, record: bool = False,
                 options: dict[str, Any] | None = None) -> dict[str, Any]:  # fmt: skip
     obs, info = env.reset(seed=seed, options=options)
     start_angle = info.get("start_angle")
+    h_start = h_min = info["height_function"]
     rows, frames = [], []
     while True:
         o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
         action, _ = model.predict(o, deterministic=True)
         obs, _, term, trunc, info = env.step(action[0])
+        h_min = min(h_min, info["height_function"])
         if record:
             u = env.unwrapped
             u_env = np.clip((action[0] + 1.0) / 2.0, 0.0, 1.0)  # back to the env's [0, 1]
@@ -87,6 +89,9 @@ def run_episode(model, norm, env, seed: int, record: bool = False,
             break
     return {"height": float(info["height"]), "fraction_of_optimal": info["fraction_of_optimal"],
             "optimal_height": info["optimal_height"], "lift_off_time": info.get("lift_off_time"),
+            # How far H (COM height plus the rise its upward speed buys) falls below its start
+            # value: the depth of a countermovement (Jump-v0) or of the lowering (RodJump-v0).
+            "countermovement_depth": float(h_start - h_min),
             "start_angle": start_angle, "rows": rows, "frames": frames}  # fmt: skip
 
 
@@ -130,6 +135,7 @@ def evaluate(model_dir: Path, episodes: int = 5, seed: int = 0,
         "start_angle_per_episode": grid if start_angles is not None else None,
         "lift_off_time_mean": float(np.mean([e["lift_off_time"] for e in eps
                                              if e["lift_off_time"] is not None] or [math.nan])),
+        "countermovement_depth_mean": float(np.mean([e["countermovement_depth"] for e in eps])),
     }  # fmt: skip
 
 
@@ -161,7 +167,8 @@ def write_report(model_dir: Path, out: Path) -> Path:
         f"machine {platform.machine()}.",
         "",
         f"* height: {ep['height']:.4f} m; optimum {ep['optimal_height']:.4f} m; "
-        f"fraction {ep['fraction_of_optimal']:.3f}; lift-off {ep['lift_off_time']}",
+        f"fraction {ep['fraction_of_optimal']:.3f}; lift-off {ep['lift_off_time']}; "
+        f"countermovement (fall of H below its start) {ep['countermovement_depth']:.4f} m",
         "",
     ]
     opt_frames: list = []
@@ -260,7 +267,8 @@ def main(argv: list[str] | None = None) -> int:
     pct = (f"{fr * 100:.1f} % of optimum, worst episode {worst * 100:.1f} %" if fr is not None
            else "no optimum shipped")  # fmt: skip
     print(f"{res['env_id']} {res['algo']} seed {res['seed']}: height {res['height_mean']:.4f} m"
-          f" ({pct}), lift-off {res['lift_off_time_mean']:.3f} s, "
+          f" ({pct}), lift-off {res['lift_off_time_mean']:.3f} s, countermovement "
+          f"{res['countermovement_depth_mean'] * 100:.1f} cm, "
           f"{res['episodes']} deterministic episodes")  # fmt: skip
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -98,9 +98,13 @@ def jump_table() -> None:
 
     rows.append(("bang-bang reference", *_episode(env, bang_bang)))
     print("\nJump-v0: discounted return (m) of each policy")
-    print("| policy | jump height (m) | lift-off (s) | steps | " + _gamma_header(4))
+    print("| policy | jump height (m) | lift-off (s) | countermovement (cm) | steps | "
+          + _gamma_header(5))
     for name, rewards, info in rows:
-        cells = [f"{info['jump_height']:.4f}", f"{info['lift_off_time']:.3f}", str(len(rewards))]
+        # The dense rewards sum to H - H(start): their lowest partial sum is the countermovement.
+        depth = max(0.0, -float(np.min(np.cumsum(rewards))))
+        cells = [f"{info['jump_height']:.4f}", f"{info['lift_off_time']:.3f}",
+                 f"{depth * 100:.1f}", str(len(rewards))]  # fmt: skip
         cells += [f"{discounted(rewards, g):.4f}" for g in GAMMAS]
         print(f"| {name} | " + " | ".join(cells) + " |")
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -214,3 +215,32 @@ def test_pretrained_models_reproduce_their_recorded_height(model_dir):
     res = evaluate(model_dir, episodes=recorded["episodes"], seed=recorded.get("eval_seed", 0),
                    start_angles=len(grid) if grid else None)  # fmt: skip
     assert res["height_mean"] == pytest.approx(recorded["height_mean"], rel=1e-2)
+
+
+def test_countermovement_depth_of_the_exact_rod_optimum():
+    """The exact optimum lowers the rod onto the ground stop before pushing: H falls from its
+    start value (L/2) sin(theta0) to 0 there, so the depth is (L/2) sin(theta0); lying flat
+    at the start there is nothing to lower."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from agents.evaluate import run_episode
+    from agents.scoring import agent_view
+    from optimal.rod import OptimalRodPolicy
+
+    env = agent_view(gym.make("RodJump-v0", start_angle_range=(0.0, 1.55)))
+    params = env.unwrapped.params
+    policy = OptimalRodPolicy(params)
+
+    class Exact:  # a stand-in for an SB3 model: the optimal torque as an action in [-1, 1]
+        def predict(self, obs, deterministic=True):
+            u = policy(float(obs[0][0]), float(obs[0][1]))
+            return np.array([[2.0 * u - 1.0]], dtype=np.float32), None
+
+    for theta0 in (0.0, 0.8):
+        ep = run_episode(Exact(), None, env, seed=0, options={"angle": theta0})
+        assert ep["fraction_of_optimal"] > 0.99
+        depth = params.length / 2 * np.sin(theta0)
+        # H is sampled at the 10 ms control steps; the push starts within the step of the
+        # impact, so the lowest sample may lie up to a step's rise (< 1 mm) above 0.
+        assert depth - 1e-3 < ep["countermovement_depth"] <= depth + 1e-9

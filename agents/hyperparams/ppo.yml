@@ -50,7 +50,13 @@ RodJump-v0-random-start:
   # StartAngleCycle), not on 5 random ones: with those, seed 2's pick pushed at once from
   # 0.1-0.15 rad (worst start 92.6 %) although its 250k, 300k and 400k checkpoints lowered
   # first from every start above 0.05 rad (worst 97.5 %).  With it (the same training runs,
-  # identical to the digit): worst starts 99.8 / 99.7 / 95.1 % (seeds 0 / 1 / 2).
+  # identical to the digit): worst starts 99.8 / 99.7 / 95.1 % (seeds 0 / 1 / 2).  With 32
+  # validation starts seed 2's pick would be its 360k checkpoint, which also pushes at once
+  # from 0.1 rad (95.1 %): its switch from pushing to lowering lies between the validation
+  # starts 0.073 and 0.121 rad.
+  # Late in training seed 1 lowers to the horizontal and stays lying there: validation mean
+  # below 0 at 360k, 390k and 400k; its 360k and 400k checkpoints get <= 0 % from every start.
+  # With gamma 1 lying still is the same self-loop as for SAC without the time feature (sac.yml).
   eval_start_angles: 16
   env_kwargs:
     # Uniform start angles, from all of which lowering first is optimal.  Up to 1.55 rad: from
@@ -58,12 +64,19 @@ RodJump-v0-random-start:
     start_angle_range: [0.0, 1.55]
 
 Jump-v0:
-  n_timesteps: 2000000
+  n_timesteps: 800000     # the target allows 2M
   n_envs: 4
   policy: MlpPolicy
-  n_steps: 256            # episodes are ~50 control steps
+  n_steps: 256            # episodes are ~50-110 control steps
   batch_size: 256
-  gamma: 0.999
+  # Undiscounted.  With 0.999 (3 seeds, 800k-1.2M steps): 91.5 / 92.3 / 91.6 %, the pretrained
+  # one lifting off at 0.43 s without a countermovement; by scripts/discount_bias.py (as of
+  # commit 251ad77) that objective rated its policy (0.511) above the optimum's (0.509).
+  # With gamma 1 (800k steps): 99.7 / 96.9 / 90.6 %; seeds 0 and 1 sink into a countermovement
+  # first (H falls by 11.8 and 7.6 cm; the optimum's by 12.9 cm) and lift off at 0.86 and
+  # 0.74 s; seed 2 lifts off at 0.49 s without one.
+  # Seed 0 fell to 4.7 cm of jump height at 200k steps and recovered by 500k.
+  gamma: 1.0
   gae_lambda: 0.95
   n_epochs: 10
   ent_coef: 0.0

@@ -35,7 +35,11 @@ RodJump-v0-random-start:
   # until the time limit in every training episode from ~35k steps on (-78 % of the optimum
   # at 10k-50k), also with truncations as terminals: lying still loops onto itself, so its
   # value is a fixed point of the backup that nothing pins down.  This config: 99.3 / 96.3 /
-  # 96.3 % from 32 start angles (seeds 0 / 1 / 2), each start up to 1.5 rad >= 98.8 %.
+  # 96.3 % from 32 start angles (seeds 0 / 1 / 2), each start up to 1.5 rad >= 98.8 %; from
+  # 1.55 rad the best models (picked on 5 random starts) get 96.5 / -2.7 / -2.8 %.  The final
+  # models (150k) are >= 97.6 / 99.0 / 98.2 % from every start, but are not what is shipped:
+  # that was seen on the scoring angles, and PPO's final models are not safe (seed 1's lies
+  # on the horizontal to the time limit: <= 0 % from every start, ppo.yml).
   gamma: 1.0
   time_feature: true
   replay_buffer_kwargs: {handle_timeout_termination: false}
@@ -49,6 +53,9 @@ RodJump-v0-random-start:
     net_arch: [64, 64]
   # Training only: half the episodes start as if lowering from rest (agents.wrappers).
   # (Without: 58.5 % of the optimum at 60k steps, seed 0: the policy pushed at once.)
+  # Lowering from the top of the range is learned last: the checkpoints of all 3 seeds push at
+  # once from 1.55 rad up to 120k-130k steps.  release_angle_max 1.55 (seed 1) did not change
+  # that: its checkpoints up to 130k push at once from 1.55 rad, its final model gets 92.8 %.
   exploring_starts: {fraction: 0.5, release_angle_max: 1.4, draw: release_angle}
   env_kwargs:
     start_angle_range: [0.0, 1.55]   # see ppo.yml
@@ -71,6 +78,12 @@ Jump-v0:
   # gamma 1, 70.2 % / 71.2 %; gamma 1, target_entropy -4, 70.7 % / 75.4 %; the same with
   # passive starts (agents.wrappers.PassiveStarts, fraction 0.5, up to 0.25 s), 67.0 % at 100k.
   # gamma 1 with the time feature and truncations as terminals: 72.1 % at 100k.
+  # More (seed 0, stopped; this config 77.5 % at 90k, 78.1 % at 100k): gamma 0.995, 72.4 % at
+  # 90k; the same with env_kwargs control_dt 0.02 (20 ms control steps), 71.5 % at 90k; gamma
+  # 0.999 continued to 170k, 77.8 %; gSDE (use_sde, train_freq 8, gradient_steps 4,
+  # log_std_init -2: noise held for 8 steps), 75.2 % at 100k, 74.5 % at 130k; target_entropy
+  # 0, 73.9 % at 100k, and with gamma 0.999, 70.2 %.  Every run converged to the same early
+  # lift-off (0.34-0.38 s; the optimum: 0.79 s, PPO: 0.49-0.86 s).
   gamma: 0.99
   tau: 0.005
   train_freq: 2           # one gradient step per two env steps: 300k steps fit in a session

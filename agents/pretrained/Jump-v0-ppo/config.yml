@@ -1,7 +1,7 @@
 config_name: Jump-v0
 env_id: Jump-v0
 algo: ppo
-seed: 1
+seed: 0
 timesteps: 800000
 hyperparams:
   n_timesteps: 2000000
@@ -9,7 +9,7 @@ hyperparams:
   policy: MlpPolicy
   n_steps: 256
   batch_size: 256
-  gamma: 0.999
+  gamma: 1.0
   gae_lambda: 0.95
   n_epochs: 10
   ent_coef: 0.0
@@ -23,5 +23,6 @@ hyperparams:
     log_std_init: -0.5
   env_kwargs: {}
   base_env: Jump-v0
-git_revision: 4d6eb7a6b8355a33b31ba7f0b102e0d60664dd0a
-command: python -m agents.train --env Jump-v0 --algo ppo --seed 1 --timesteps 800000
+git_revision: 251ad770b2e8e9ba242c67c2f22f8b74f730acfb
+command: python -m agents.train --env Jump-v0 --algo ppo --seed 0 --timesteps 800000
+  --hyperparams 'gamma=1.0'
