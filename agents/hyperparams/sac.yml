@@ -77,13 +77,15 @@ Jump-v0:
   # (seed 0, stopped; this config: 78.1 % at 100k, 78.7 % at 130k) learned more slowly:
   # gamma 1, 70.2 % / 71.2 %; gamma 1, target_entropy -4, 70.7 % / 75.4 %; the same with
   # passive starts (agents.wrappers.PassiveStarts, fraction 0.5, up to 0.25 s), 67.0 % at 100k.
-  # gamma 1 with the time feature and truncations as terminals: 72.1 % at 100k.
+  # gamma 1 with the time feature and truncations as terminals: 72.1 % at 100k, 81.4 % at 300k
+  # (resumed; lift-off 0.38 s, countermovement 0.7 cm).
   # More (seed 0, stopped; this config 77.5 % at 90k, 78.1 % at 100k): gamma 0.995, 72.4 % at
   # 90k; the same with env_kwargs control_dt 0.02 (20 ms control steps), 71.5 % at 90k; gamma
   # 0.999 continued to 170k, 77.8 %; gSDE (use_sde, train_freq 8, gradient_steps 4,
   # log_std_init -2: noise held for 8 steps), 75.2 % at 100k, 74.5 % at 130k; target_entropy
-  # 0, 73.9 % at 100k, and with gamma 0.999, 70.2 %.  Every run converged to the same early
-  # lift-off (0.34-0.38 s; the optimum: 0.79 s, PPO: 0.49-0.86 s).
+  # 0, 73.9 % at 100k, and with gamma 0.999, 70.2 %; n_steps 20 with gamma 0.999, 73.7 % at
+  # 100k, and with gamma 1, 70.1 %.  Every run converged to the same early lift-off
+  # (0.34-0.42 s; the optimum: 0.79 s, PPO: 0.49-0.86 s).
   gamma: 0.99
   tau: 0.005
   train_freq: 2           # one gradient step per two env steps: 300k steps fit in a session
