@@ -6,9 +6,11 @@
 Trains every (config, algo, seed) with :mod:`agents.train`, evaluates the best model with
 :mod:`agents.evaluate` (deterministic episodes), appends one record per run to
 ``results.json`` (env_id, config, algo, seed, timesteps, wall_time_s, jump_height,
-fraction_of_optimal) and rewrites ``results.md``, the table the README includes.  A new run
-of a (config, algo, seed) replaces that seed's record; ``--record RUN`` does the same for a
-run trained (or resumed) by hand.
+fraction_of_optimal, and the learning curve: the evaluations' fraction of the optimum by env
+steps, read from the run's TensorBoard), and rewrites ``results.md``, the table the README
+includes, and ``learning_curves.png``.  A new run of a (config, algo, seed) replaces that
+seed's record; ``--record RUN`` does the same for a run trained (or resumed) by hand;
+``--plot`` redraws the figure from ``results.json``.
 """
 
 from __future__ import annotations
@@ -32,6 +34,9 @@ EXPORTED_CONFIGS = ("Jump-v0", "RodJump-v0", "RodJump-v0-random-start")
 # target is a fraction of the optimum *from each start*).
 START_ANGLE_GRID = 32
 
+# The targets of the RL baselines (% of the optimum; issue 6), drawn on the learning curves.
+TARGETS = {"Jump-v0": 90.0, "RodJump-v0": 99.0, "RodJump-v0-random-start": 97.0}
+
 
 def replace_record(records: list[dict], rec: dict) -> list[dict]:
     """``records`` with ``rec`` in place of any record of the same run, or of the same config,
@@ -49,6 +54,101 @@ def evaluate_run(run_dir: Path, episodes: int) -> dict:
     if start_angle_range(meta) is not None:
         return evaluate(run_dir, seed=1000, start_angles=START_ANGLE_GRID)
     return evaluate(run_dir, episodes, seed=1000)
+
+
+def learning_curve(run_dir: Path) -> dict[str, list] | None:
+    """The evaluations of a run by env steps, from its TensorBoard events: the mean fraction of
+    the optimum (``eval/fraction_of_optimal``) and, where logged, the worst episode's
+    (``eval/worst_fraction_of_optimal``).  A resumed run's later events replace earlier ones
+    at the same step.  None without events."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    tags = {"fraction_of_optimal": "eval/fraction_of_optimal",
+            "worst_fraction_of_optimal": "eval/worst_fraction_of_optimal"}  # fmt: skip
+    series: dict[str, dict[int, float]] = {k: {} for k in tags}
+    files = sorted(Path(run_dir).glob("tb/**/events.out.tfevents*"),
+                   key=lambda p: p.stat().st_mtime)  # fmt: skip
+    for f in files:
+        acc = EventAccumulator(str(f), size_guidance={"scalars": 0})
+        acc.Reload()
+        for key, tag in tags.items():
+            if tag in acc.Tags()["scalars"]:
+                series[key].update({int(e.step): float(e.value) for e in acc.Scalars(tag)})
+    if not series["fraction_of_optimal"]:
+        return None
+    steps = sorted(series["fraction_of_optimal"])
+    curve: dict[str, list] = {"timesteps": steps,
+                              "fraction_of_optimal": [series["fraction_of_optimal"][t]
+                                                      for t in steps]}  # fmt: skip
+    worst = series["worst_fraction_of_optimal"]
+    if worst and set(worst) >= set(steps):
+        curve["worst_fraction_of_optimal"] = [worst[t] for t in steps]
+    return curve
+
+
+def plot_learning_curves(records: list[dict], path: Path) -> Path | None:
+    """One panel per config: every recorded run's evaluations (% of the optimum) by env steps,
+    with the target.  Random-start runs show their worst validation start where logged (what
+    picks their best model), else the mean."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    recs = [r for r in records if r.get("learning_curve")]
+    if not recs:
+        return None
+    configs = sorted({r["config"] for r in recs})
+    fig, axes = plt.subplots(1, len(configs), figsize=(5.2 * len(configs), 4.0), squeeze=False)
+    colours = {"ppo": "tab:blue", "sac": "tab:red"}
+    for ax, config in zip(axes[0], configs, strict=True):
+        for r in sorted((r for r in recs if r["config"] == config),
+                        key=lambda r: (r["algo"], r["seed"])):  # fmt: skip
+            c = r["learning_curve"]
+            key = ("worst_fraction_of_optimal" if "worst_fraction_of_optimal" in c
+                   else "fraction_of_optimal")  # fmt: skip
+            ls = ("-", "--", ":")[r["seed"] % 3]
+            label = f"{r['algo']} seed {r['seed']}" + (" (worst start)" if key.startswith("worst")
+                                                       else "")  # fmt: skip
+            ax.plot(np.array(c["timesteps"]) / 1e3, 100 * np.array(c[key]), ls=ls,
+                    color=colours.get(r["algo"], "k"), label=label)  # fmt: skip
+        if config in TARGETS:
+            ax.axhline(TARGETS[config], color="k", lw=0.8, ls="-.", label="target")
+        ax.set_ylim(-10, 105)
+        ax.set_title(config)
+        ax.set_xlabel("env steps (thousands)")
+        ax.set_ylabel("evaluation, % of optimum")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle("Learning curves of the recorded runs (deterministic evaluations during "
+                 "training; agents.benchmark)", fontsize=10)  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def make_record(run_dir: Path, episodes: int, machine: str,
+                wall_time_s: float | None = None) -> dict:  # fmt: skip
+    """The benchmark record of a trained run: its best model's evaluation and its learning
+    curve; the wall time is the sum over its train_log.yml unless given."""
+    meta = yaml.safe_load((Path(run_dir) / "config.yml").read_text())
+    log = yaml.safe_load((Path(run_dir) / "train_log.yml").read_text())
+    ev = evaluate_run(run_dir, episodes)
+    wall = sum(x["wall_time_s"] for x in log) if wall_time_s is None else wall_time_s
+    return {"env_id": ev["env_id"], "config": meta["config_name"], "algo": meta["algo"],
+            "seed": meta["seed"], "timesteps": int(log[-1]["timesteps"]),
+            "wall_time_s": round(wall, 1), "jump_height": ev["height_mean"],
+            "fraction_of_optimal": ev["fraction_of_optimal_mean"],
+            "fraction_of_optimal_min": ev["fraction_of_optimal_min"],
+            "run_dir": str(run_dir), "machine": machine,
+            "learning_curve": learning_curve(run_dir)}  # fmt: skip
+
+
+def write_outputs(records: list[dict], out: Path) -> None:
+    (out / "results.json").write_text(json.dumps(records, indent=1))
+    (out / "results.md").write_text(table(records))
+    plot_learning_curves(records, out / "learning_curves.png")
 
 
 def table(records: list[dict]) -> str:
@@ -138,6 +238,9 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="only copy the best recorded run of each env/algo to agents/pretrained",
     )
+    ap.add_argument("--plot", action="store_true",
+                    help="only redraw learning_curves.png from results.json (adding the "
+                         "curves of older records from their run folders, where present)")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     results = args.out / "results.json"
@@ -146,45 +249,31 @@ def main(argv: list[str] | None = None) -> int:
     if args.export:
         export_pretrained(records)
         return 0
+    if args.plot:
+        for r in records:  # records made before curves were kept, whose run folder is here
+            if "learning_curve" not in r and (Path(r["run_dir"]) / "tb").is_dir():
+                r["learning_curve"] = learning_curve(Path(r["run_dir"]))
+        write_outputs(records, args.out)
+        print(args.out / "learning_curves.png")
+        return 0
     if args.record:
         # An existing (e.g. resumed) run: evaluate it and replace its record.
-        run_dir = args.record
-        meta = yaml.safe_load((run_dir / "config.yml").read_text())
-        log = yaml.safe_load((run_dir / "train_log.yml").read_text())
-        ev = evaluate_run(run_dir, args.episodes)
-        rec = {"env_id": ev["env_id"], "config": meta["config_name"], "algo": meta["algo"],
-               "seed": meta["seed"], "timesteps": int(log[-1]["timesteps"]),
-               "wall_time_s": round(sum(x["wall_time_s"] for x in log), 1),
-               "jump_height": ev["height_mean"],
-               "fraction_of_optimal": ev["fraction_of_optimal_mean"],
-               "fraction_of_optimal_min": ev["fraction_of_optimal_min"],
-               "run_dir": str(run_dir), "machine": machine}  # fmt: skip
+        rec = make_record(args.record, args.episodes, machine)
         records = replace_record(records, rec)
-        results.write_text(json.dumps(records, indent=1))
-        (args.out / "results.md").write_text(table(records))
-        print(json.dumps(rec))
+        write_outputs(records, args.out)
+        print(json.dumps({k: v for k, v in rec.items() if k != "learning_curve"}))
         return 0
-    machine = f"{platform.machine()} {platform.processor() or ''}".strip() + " 2-core"
     for config in args.configs:
         for algo in args.algos:
             for seed in args.seeds:
                 t0 = time.time()
                 run_dir = train(config, algo, seed, args.timesteps, args.runs, progress=False)
-                wall = time.time() - t0
-                ev = evaluate_run(run_dir, args.episodes)
-                meta = yaml.safe_load((run_dir / "config.yml").read_text())
-                rec = {"env_id": ev["env_id"], "config": config, "algo": algo, "seed": seed,
-                       "timesteps": meta["timesteps"], "wall_time_s": round(wall, 1),
-                       "jump_height": ev["height_mean"],
-                       "fraction_of_optimal": ev["fraction_of_optimal_mean"],
-                       "fraction_of_optimal_min": ev["fraction_of_optimal_min"],
-                       "run_dir": str(run_dir), "machine": machine}  # fmt: skip
+                rec = make_record(run_dir, args.episodes, machine, time.time() - t0)
                 # Re-read before writing: another benchmark may have added records meanwhile.
                 records = json.loads(results.read_text()) if results.exists() else []
                 records = replace_record(records, rec)
-                results.write_text(json.dumps(records, indent=1))
-                (args.out / "results.md").write_text(table(records))
-                print(json.dumps(rec))
+                write_outputs(records, args.out)
+                print(json.dumps({k: v for k, v in rec.items() if k != "learning_curve"}))
     return 0
 
 

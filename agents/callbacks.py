@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import time
 
@@ -37,23 +38,67 @@ class JumpMetricsCallback(BaseCallback):
             self.logger.record("charts/steps_per_second", (self.num_timesteps - self._n0) / dt)
 
 
+BEST_MODEL_METRICS = ("mean_return", "worst_fraction")
+
+
 class JumpEvalCallback(EvalCallback):
-    """SB3's EvalCallback that also logs ``eval/height`` and ``eval/fraction_of_optimal``.
+    """SB3's EvalCallback that also logs ``eval/height``, ``eval/fraction_of_optimal`` and
+    ``eval/worst_fraction_of_optimal`` (the lowest of the evaluation episodes).
 
     With ``eval_seed`` every evaluation reseeds the eval env first, so every evaluation sees
     the same start states: with random starts (RodJump-v0-random-start) the best model is
     then chosen on the same episodes each time, not on the luck of the draw.
+
+    ``best_model_metric`` (config key) is what picks the best model: ``mean_return`` (SB3's
+    mean evaluation return) or ``worst_fraction``, the lowest fraction of the optimum over the
+    evaluation episodes: the criterion of a target "from each start".  The best value so far is
+    kept in ``best_model.json`` beside the model, so a resumed run keeps its best model unless
+    a later evaluation beats it.
     """
 
-    def __init__(self, *args, eval_seed: int | None = None, **kwargs) -> None:
+    def __init__(self, *args, eval_seed: int | None = None,
+                 best_model_metric: str = "mean_return", **kwargs) -> None:  # fmt: skip
+        if best_model_metric not in BEST_MODEL_METRICS:
+            raise ValueError(f"unknown best_model_metric {best_model_metric!r}; "
+                             f"known: {BEST_MODEL_METRICS}")  # fmt: skip
+        self.metric = best_model_metric
+        self.save_dir = kwargs.get("best_model_save_path")
+        if self.metric != "mean_return":
+            kwargs["best_model_save_path"] = None  # the model is saved here, not by SB3
         super().__init__(*args, **kwargs)
         self._jump_infos: list[dict] = []
         self.eval_seed = eval_seed
+        self.best_value = -np.inf
+        record = os.path.join(self.save_dir, "best_model.json") if self.save_dir else None
+        if record and os.path.exists(record):
+            with open(record) as fh:
+                saved = json.load(fh)
+            if saved.get("metric") != self.metric:
+                raise ValueError(f"{record} was written for best_model_metric "
+                                 f"{saved.get('metric')!r}, not {self.metric!r}")  # fmt: skip
+            self.best_value = float(saved["value"])
+            if self.metric == "mean_return":
+                self.best_mean_reward = self.best_value
 
     def _log_success_callback(self, locals_: dict, globals_: dict) -> None:
         super()._log_success_callback(locals_, globals_)
         if locals_["done"]:
             self._jump_infos.append(locals_["info"])
+
+    def _save_best(self, value: float) -> None:
+        self.best_value = value
+        if not self.save_dir:
+            return
+        os.makedirs(self.save_dir, exist_ok=True)
+        if self.metric != "mean_return":  # SB3 saved it already otherwise
+            self.model.save(os.path.join(self.save_dir, "best_model"))
+        vn = self.model.get_vec_normalize_env()
+        if vn is not None:
+            # Keep the normalisation statistics the best model was evaluated with.
+            vn.save(os.path.join(self.save_dir, "vecnormalize.pkl"))
+        with open(os.path.join(self.save_dir, "best_model.json"), "w") as fh:
+            json.dump({"metric": self.metric, "value": value,
+                       "timesteps": int(self.num_timesteps)}, fh)  # fmt: skip
 
     def _on_step(self) -> bool:
         self._jump_infos = []
@@ -61,10 +106,8 @@ class JumpEvalCallback(EvalCallback):
             self.eval_env.seed(self.eval_seed)
         best_before = self.best_mean_reward
         cont = super()._on_step()
-        vn = self.model.get_vec_normalize_env()
-        if self.best_mean_reward > best_before and vn is not None and self.best_model_save_path:
-            # Keep the normalisation statistics the best model was evaluated with.
-            vn.save(os.path.join(self.best_model_save_path, "vecnormalize.pkl"))
+        if self.metric == "mean_return" and self.best_mean_reward > best_before:
+            self._save_best(float(self.best_mean_reward))
         infos = [i for i in self._jump_infos if "height" in i]
         if infos:
             hs = [i["height"] for i in infos if np.isfinite(i["height"])]
@@ -74,8 +117,13 @@ class JumpEvalCallback(EvalCallback):
                   if i.get("fraction_of_optimal") is not None]  # fmt: skip
             if fr:
                 self.logger.record("eval/fraction_of_optimal", float(np.mean(fr)))
+                self.logger.record("eval/worst_fraction_of_optimal", float(np.min(fr)))
             lo = [i["lift_off_time"] for i in infos if i.get("lift_off_time") is not None]
             if lo:
                 self.logger.record("eval/lift_off_time", float(np.mean(lo)))
+            if self.metric == "worst_fraction":
+                worst = float(np.min(fr)) if len(fr) == len(infos) else -np.inf
+                if worst > self.best_value:
+                    self._save_best(worst)
             self.logger.dump(self.num_timesteps)
         return cont

@@ -18,6 +18,7 @@ import json
 import math
 import os
 import platform
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +44,12 @@ def load_agent(model_dir: Path):
     if path is None:
         raise ValueError(f"no model zip in {model_dir}")
     algo = {"ppo": PPO, "sac": SAC}[cfg["algo"]]
-    model = algo.load(str(path), device="cpu")
+    with warnings.catch_warnings():
+        # A SAC with n-step returns is saved with SB3's NStepReplayBuffer, and loading it warns
+        # that `n_steps` "is ignored": the buffer's saved kwargs keep it, and evaluation never
+        # uses the buffer.
+        warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored", category=UserWarning)
+        model = algo.load(str(path), device="cpu")
     norm = None
     stats = model_dir / "vecnormalize.pkl"
     if stats.exists():
@@ -64,7 +70,8 @@ def _make_env(cfg: dict, **extra):
     kwargs.update(extra)
     # The same observation and action wrappers as in training (agents.train.make_env).
     use_time_feature = bool(cfg["hyperparams"].get("time_feature"))
-    return agent_view(gym.make(cfg["env_id"], **kwargs), use_time_feature)
+    action_map = cfg["hyperparams"].get("action_map", "affine")
+    return agent_view(gym.make(cfg["env_id"], **kwargs), use_time_feature, action_map)
 
 
 def run_episode(model, norm, env, seed: int, record: bool = False,

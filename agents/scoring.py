@@ -91,13 +91,46 @@ def time_feature(env: gym.Env) -> gym.Env:
     return TimeFeatureWrapper(env, max_steps=episode_steps(env))
 
 
-def agent_view(env: gym.Env, use_time_feature: bool = False) -> gym.Env:
+ACTION_MAPS = ("affine", "rectified")
+
+
+def agent_view(env: gym.Env, use_time_feature: bool = False, action_map: str = "affine") -> gym.Env:
     """The env as the agents see it, in training and evaluation alike: scored
-    (:class:`ScoreWrapper`), optionally with the time feature, actions in [-1, 1]."""
+    (:class:`ScoreWrapper`), optionally with the time feature, actions in [-1, 1] mapped onto
+    the env's [0, 1] by ``action_map`` (config key): ``affine`` (:func:`rescale_action`) or
+    ``rectified`` (:class:`RectifiedAction`)."""
+    if action_map not in ACTION_MAPS:
+        raise ValueError(f"unknown action_map {action_map!r}; known: {ACTION_MAPS}")
     env = ScoreWrapper(env)
     if use_time_feature:
         env = time_feature(env)
-    return rescale_action(env)
+    return rescale_action(env) if action_map == "affine" else RectifiedAction(env)
+
+
+class RectifiedAction(gym.ActionWrapper):
+    """Actions in [-1, 1] whose positive part is the env's [0, 1] action: u = max(a, 0).
+
+    Under the affine map the centre of the action box, where a maximum-entropy policy (SAC)
+    puts the mean of every dimension that barely matters, is a half-on muscle: co-contraction
+    of antagonists.  Under this map the centre and the whole lower half are a relaxed muscle
+    (the excitation of a bang-bang optimum is 0 or 1), and full excitation is still a = 1.
+    """
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        space = env.action_space
+        if not (np.all(space.low == 0.0) and np.all(space.high == 1.0)):
+            raise ValueError("RectifiedAction needs an env with actions in [0, 1]")
+        self._dtype = space.dtype
+        shape = space.shape
+        self.action_space = gym.spaces.Box(np.full(shape, -1.0, np.float32),
+                                           np.full(shape, 1.0, np.float32), dtype=np.float32)
+
+    def action(self, action):
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action shape {a.shape} != {self.action_space.shape}")
+        return np.clip(a, 0.0, 1.0).astype(self._dtype)
 
 
 def rescale_action(env: gym.Env) -> gym.Env:

@@ -35,7 +35,8 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 HYPERPARAMS = Path(__file__).parent / "hyperparams"
 ALGOS = ("ppo", "sac")
 _NON_ALGO_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "base_env",
-                  "exploring_starts", "passive_starts", "time_feature", "eval_start_angles")
+                  "exploring_starts", "passive_starts", "time_feature", "eval_start_angles",
+                  "action_map", "best_model_metric")
 
 
 def load_config(algo: str, name: str) -> dict[str, Any]:
@@ -69,7 +70,8 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int,
              exploring_starts: dict[str, Any] | None = None,
              passive_starts: dict[str, Any] | None = None,
              use_time_feature: bool = False,
-             start_angle_cycle: list[float] | None = None):  # fmt: skip
+             start_angle_cycle: list[float] | None = None,
+             action_map: str = "affine"):  # fmt: skip
     def _init():
         import gymnasium as gym
         from stable_baselines3.common.monitor import Monitor
@@ -88,7 +90,7 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], seed: int, rank: int,
         # Scored, optionally with the time feature; policies act in [-1, 1] (SB3's Gaussian/tanh
         # policies are centred on 0), the env's [0, 1] excitations/torques being the affine
         # image, so a fresh policy pushes at 50 %.
-        env = agent_view(env, use_time_feature)
+        env = agent_view(env, use_time_feature, action_map)
         env = Monitor(env, info_keywords=("height", "fraction_of_optimal"))
         env.reset(seed=seed + rank)
         env.action_space.seed(seed + rank)
@@ -101,11 +103,12 @@ def make_vec_env(env_id: str, env_kwargs: dict, n_envs: int, seed: int,
                  exploring_starts: dict[str, Any] | None = None,
                  passive_starts: dict[str, Any] | None = None,
                  use_time_feature: bool = False,
-                 start_angle_cycle: list[float] | None = None):  # fmt: skip
+                 start_angle_cycle: list[float] | None = None,
+                 action_map: str = "affine"):  # fmt: skip
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     return DummyVecEnv([make_env(env_id, env_kwargs, seed, i, exploring_starts, passive_starts,
-                                 use_time_feature, start_angle_cycle)
+                                 use_time_feature, start_angle_cycle, action_map)
                         for i in range(n_envs)])  # fmt: skip
 
 
@@ -138,6 +141,7 @@ def build_callbacks(run_dir: Path, eval_env, cfg: dict, n_envs: int, eval_freq: 
         eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_freq // n_envs, 1),
         best_model_save_path=str(run_dir), log_path=str(run_dir), deterministic=True,
         verbose=0, eval_seed=eval_seed,
+        best_model_metric=cfg.get("best_model_metric", "mean_return"),
     )  # fmt: skip
     cbs = [JumpMetricsCallback(), ckpt, evaluation]
     if progress:
@@ -187,7 +191,8 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
     set_random_seed(seed)
     venv = make_vec_env(env_id, env_kwargs, int(cfg["n_envs"]), seed,
                         cfg.get("exploring_starts"), cfg.get("passive_starts"),
-                        bool(cfg.get("time_feature")))  # fmt: skip
+                        bool(cfg.get("time_feature")),
+                        action_map=cfg.get("action_map", "affine"))  # fmt: skip
     cycle = None
     if cfg.get("eval_start_angles"):  # validation starts covering the range (agents.wrappers)
         from agents.wrappers import StartAngleCycle
@@ -195,11 +200,12 @@ def train(env_name: str, algo: str, seed: int, timesteps: int | None = None,
         if "start_angle_range" not in env_kwargs:
             raise ValueError("eval_start_angles needs env_kwargs.start_angle_range (RodJump-v0)")
         lo, hi = env_kwargs["start_angle_range"]
-        cycle = StartAngleCycle.bin_midpoints(lo, hi, int(cfg["eval_start_angles"]))
+        cycle = StartAngleCycle.from_config(lo, hi, cfg["eval_start_angles"])
         eval_episodes = len(cycle)
     eval_env = make_vec_env(env_id, env_kwargs, 1, seed + 10_000,
                             use_time_feature=bool(cfg.get("time_feature")),
-                            start_angle_cycle=cycle)  # fmt: skip
+                            start_angle_cycle=cycle,
+                            action_map=cfg.get("action_map", "affine"))  # fmt: skip
     algo_cls = {"ppo": PPO, "sac": SAC}[algo]
     kwargs = {k: v for k, v in cfg.items() if k not in _NON_ALGO_KEYS}
     if "replay_buffer_class" in kwargs:  # named in the YAML, e.g. NStepReplayBuffer

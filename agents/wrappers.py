@@ -130,10 +130,10 @@ class StartAngleCycle(gym.Wrapper):
     """RodJump-v0 validation episodes from a fixed list of start angles, in turn.
 
     Episode ``k`` after a seeded reset starts at rest at ``angles[k % len(angles)]``.  Given to
-    the training's evaluation env (config key ``eval_start_angles: N``: the midpoints of N
-    equal bins of the start-angle range, so not the scoring grid of
-    ``agents.evaluate --start-angles``), every evaluation covers the whole range, the lowest
-    starts included, instead of a few random ones.
+    the training's evaluation env (config key ``eval_start_angles``: the midpoints of N equal
+    bins of the start-angle range, or N evenly spaced angles with its ends, see
+    :meth:`from_config`; not the scoring grid of ``agents.evaluate --start-angles``), every
+    evaluation covers the whole range, its ends included, instead of a few random starts.
     """
 
     def __init__(self, env: gym.Env, angles: list[float]) -> None:
@@ -150,6 +150,26 @@ class StartAngleCycle(gym.Wrapper):
         if n < 1:
             raise ValueError(f"need at least one start angle, got {n}")
         return [lo + (hi - lo) * (i + 0.5) / n for i in range(n)]
+
+    @staticmethod
+    def from_config(lo: float, hi: float, spec: Any) -> list[float]:
+        """The validation angles of config key ``eval_start_angles``: ``N`` (the midpoints of N
+        equal bins) or ``{n: N, include_ends: true}`` (N evenly spaced angles from ``lo`` to
+        ``hi``, both included: the ends of the range are the starts a policy sees least)."""
+        if isinstance(spec, bool):
+            raise ValueError(f"eval_start_angles must be N or {{n: N, include_ends: ...}}, "
+                             f"got {spec!r}")  # fmt: skip
+        if isinstance(spec, int):
+            return StartAngleCycle.bin_midpoints(lo, hi, spec)
+        if isinstance(spec, dict) and set(spec) <= {"n", "include_ends"} and "n" in spec:
+            n = int(spec["n"])
+            if not spec.get("include_ends", False):
+                return StartAngleCycle.bin_midpoints(lo, hi, n)
+            if n < 2:
+                raise ValueError(f"include_ends needs at least 2 start angles, got {n}")
+            return [float(a) for a in np.linspace(lo, hi, n)]
+        raise ValueError(f"eval_start_angles must be N or {{n: N, include_ends: ...}}, "
+                         f"got {spec!r}")  # fmt: skip
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         if seed is not None:

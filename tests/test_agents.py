@@ -147,6 +147,82 @@ def test_model_selection_cycles_through_validation_start_angles(tmp_path):
     assert ev["results"].shape[1] == 3  # one validation episode per start angle
 
 
+def test_best_model_on_the_worst_validation_start(tmp_path):
+    """``best_model_metric: worst_fraction`` keeps the model whose lowest fraction of the
+    optimum over the validation starts is highest; the record beside it is what the saved
+    model and statistics reproduce, and a resumed run starts from that record."""
+    from agents.evaluate import load_agent, run_episode
+    from agents.wrappers import StartAngleCycle
+
+    assert StartAngleCycle.from_config(0.0, 1.5, {"n": 3, "include_ends": True}) == [0, 0.75, 1.5]
+    assert StartAngleCycle.from_config(0.0, 1.5, 2) == [0.375, 1.125]
+    assert StartAngleCycle.from_config(0.0, 1.5, {"n": 2}) == [0.375, 1.125]
+    for bad in ({"n": 1, "include_ends": True}, {"m": 3}, True, "3"):
+        with pytest.raises(ValueError):
+            StartAngleCycle.from_config(0.0, 1.5, bad)
+    overrides = {"eval_start_angles": {"n": 3, "include_ends": True}, "n_steps": 128,
+                 "best_model_metric": "worst_fraction"}  # fmt: skip
+    run = train("RodJump-v0-random-start", "ppo", seed=0, timesteps=512, run_root=tmp_path,
+                eval_freq=128, eval_episodes=1, progress=False, n_envs=1,
+                overrides=overrides)  # fmt: skip
+    best = json.loads((run / "best_model.json").read_text())
+    assert best["metric"] == "worst_fraction" and best["timesteps"] in (128, 256, 384, 512)
+    model, cfg, norm = load_agent(run)
+    from agents.evaluate import _make_env
+
+    env = _make_env(cfg)
+    worst = min(run_episode(model, norm, env, 0, options={"angle": a})["fraction_of_optimal"]
+                for a in (0.0, 0.775, 1.55))  # fmt: skip
+    assert worst == pytest.approx(best["value"], abs=1e-12)
+    train("RodJump-v0-random-start", "ppo", seed=0, timesteps=640, run_root=tmp_path,
+          eval_freq=128, eval_episodes=1, progress=False, resume=run)  # fmt: skip
+    again = json.loads((run / "best_model.json").read_text())
+    assert again["value"] >= best["value"]
+    assert again == best or again["timesteps"] == 640
+    # The benchmark's learning curve of the run: every evaluation, the resumed ones included.
+    from agents.benchmark import learning_curve, plot_learning_curves
+
+    curve = learning_curve(run)
+    assert curve["timesteps"] == [128, 256, 384, 512, 640]
+    worst_seen = max(curve["worst_fraction_of_optimal"])  # TensorBoard keeps float32
+    assert worst_seen == pytest.approx(again["value"], rel=1e-6)
+    assert all(w <= m for w, m in zip(curve["worst_fraction_of_optimal"],
+                                      curve["fraction_of_optimal"], strict=True))  # fmt: skip
+    rec = {"config": "RodJump-v0-random-start", "algo": "ppo", "seed": 0, "learning_curve": curve}
+    png = plot_learning_curves([rec], tmp_path / "curves.png")
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(ValueError, match="best_model_metric"):
+        train("RodJump-v0", "ppo", seed=0, timesteps=64, run_root=tmp_path, eval_freq=64,
+              eval_episodes=1, progress=False, n_envs=1,
+              overrides={"best_model_metric": "median", "n_steps": 64,
+                         "batch_size": 64})  # fmt: skip
+
+
+def test_rectified_actions_relax_the_lower_half_of_the_box():
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from agents.scoring import RectifiedAction, agent_view
+
+    def trajectory(action):
+        env = agent_view(gym.make("Jump-v0"), action_map="rectified")
+        env.reset(seed=0)
+        return [env.step(action)[0] for _ in range(5)]
+
+    off = trajectory(np.zeros(8, np.float32))
+    assert all(np.array_equal(a, b) for a, b in zip(off, trajectory(np.full(8, -0.7, np.float32)),
+                                                    strict=True))  # fmt: skip
+    on = trajectory(np.ones(8, np.float32))
+    assert not np.array_equal(off[-1], on[-1])
+    env = RectifiedAction(gym.make("Jump-v0"))
+    assert np.array_equal(env.action(np.array([-1, -0.2, 0, 0.3, 1, 0.5, -0.5, 0.9])),
+                          np.array([0, 0, 0, 0.3, 1, 0.5, 0, 0.9], np.float32))  # fmt: skip
+    with pytest.raises(ValueError, match="shape"):
+        env.action(np.zeros(3))
+    with pytest.raises(ValueError, match="unknown action_map"):
+        agent_view(gym.make("Jump-v0"), action_map="sigmoid")
+
+
 def test_start_angle_grid_evaluation():
     from agents.evaluate import start_angle_grid
 

@@ -46,18 +46,19 @@ RodJump-v0-random-start:
   # Training only: half the episodes start as if lowering from rest (agents.wrappers).
   # Tried before: gSDE (use_sde, sde_sample_freq -1, log_std_init -1.5): 40-70 % at 250k.
   exploring_starts: {fraction: 0.5, release_angle_max: 1.4, draw: speed}
-  # The best model is picked on 16 validation starts spread over the range (agents.wrappers.
-  # StartAngleCycle), not on 5 random ones: with those, seed 2's pick pushed at once from
-  # 0.1-0.15 rad (worst start 92.6 %) although its 250k, 300k and 400k checkpoints lowered
-  # first from every start above 0.05 rad (worst 97.5 %).  With it (the same training runs,
-  # identical to the digit): worst starts 99.8 / 99.7 / 95.1 % (seeds 0 / 1 / 2).  With 32
-  # validation starts seed 2's pick would be its 360k checkpoint, which also pushes at once
-  # from 0.1 rad (95.1 %): its switch from pushing to lowering lies between the validation
-  # starts 0.073 and 0.121 rad.
+  # The best model is the one whose worst of 20 validation starts (evenly spaced over the range,
+  # both ends included; agents.wrappers.StartAngleCycle) is highest (best_model_metric
+  # worst_fraction, agents.callbacks.JumpEvalCallback): the target is "from each start".
+  # Before (the same training runs, identical to the digit): the highest mean return over 5
+  # random starts, worst starts 97.6 / 95.1 / 92.6 % (seeds 0 / 1 / 2); over the midpoints of 16
+  # equal bins, 99.8 / 99.7 / 95.1 %: seed 2's pick pushed at once from 0.1 rad.  Its switch
+  # from pushing to lowering moves back and forth between checkpoints (0.1 rad: 95.1 % at 360k,
+  # 97.5 % at 300k), and a mean over starts hardly sees one start's 2-5 %.
   # Late in training seed 1 lowers to the horizontal and stays lying there: validation mean
   # below 0 at 360k, 390k and 400k; its 360k and 400k checkpoints get <= 0 % from every start.
   # With gamma 1 lying still is the same self-loop as for SAC without the time feature (sac.yml).
-  eval_start_angles: 16
+  eval_start_angles: {n: 20, include_ends: true}
+  best_model_metric: worst_fraction
   env_kwargs:
     # Uniform start angles, from all of which lowering first is optimal.  Up to 1.55 rad: from
     # above ~1.565 rad the rod takes longer than the 3 s time limit to fall and push.

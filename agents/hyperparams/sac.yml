@@ -57,6 +57,12 @@ RodJump-v0-random-start:
   # once from 1.55 rad up to 120k-130k steps.  release_angle_max 1.55 (seed 1) did not change
   # that: its checkpoints up to 130k push at once from 1.55 rad, its final model gets 92.8 %.
   exploring_starts: {fraction: 0.5, release_angle_max: 1.4, draw: release_angle}
+  # The best model is the one whose worst of 20 validation starts, evenly spaced from 0 to
+  # 1.55 rad with both ends, is highest (agents.callbacks.JumpEvalCallback): the target is
+  # "from each start", and 1.55 rad is the start learned last.  The validation angles share
+  # only the two ends with the 32-angle scoring grid of agents.evaluate --start-angles.
+  eval_start_angles: {n: 20, include_ends: true}
+  best_model_metric: worst_fraction
   env_kwargs:
     start_angle_range: [0.0, 1.55]   # see ppo.yml
 
