@@ -26,11 +26,14 @@ hyperparams:
     fraction: 0.5
     release_angle_max: 1.4
     draw: speed
-  eval_start_angles: 16
+  eval_start_angles:
+    n: 20
+    include_ends: true
+  best_model_metric: worst_fraction
   env_kwargs:
     start_angle_range:
     - 0.0
     - 1.55
-git_revision: 2c48cdcb0e97359ca18ff70b2e484c5f62c86718 (dirty)
+git_revision: 13fa2263d47dd57c4803c328715abfab34dd7ebb (dirty)
 command: python -m agents.train --env RodJump-v0-random-start --algo ppo --seed 0
   --timesteps 400000
