@@ -93,8 +93,9 @@ Jump-v0:
   # 100k, and with gamma 1, 70.1 %; action_map rectified (agents.scoring.RectifiedAction),
   # 73.8 % at 100k; gamma 1, time feature, truncations as terminals and ent_coef auto_0.01
   # (the coefficient starts at 0.01, not 1; it settles near 1e-4), 74.2 % at 50k, 78.1 % at
-  # 100k.  Every run converged to the same early lift-off (0.34-0.42 s; the optimum: 0.79 s,
-  # PPO: 0.49-0.86 s).
+  # 100k; train_freq 1 (one gradient step per env step; 75-80 min for 300k steps), 79.5 % at
+  # 100k, and with the undiscounted settings just before, 79.2 %.  Every run converged to the
+  # same early lift-off (0.34-0.42 s; the optimum: 0.79 s, PPO: 0.49-0.86 s).
   gamma: 0.99
   tau: 0.005
   train_freq: 2           # one gradient step per two env steps: 300k steps fit in a session
