@@ -87,7 +87,8 @@ def run_episode(model, norm, env, seed: int, record: bool = False,
         h_min = min(h_min, info["height_function"])
         if record:
             u = env.unwrapped
-            u_env = np.clip((action[0] + 1.0) / 2.0, 0.0, 1.0)  # back to the env's [0, 1]
+            # What the env was given: the agent_view's action map (affine or rectified).
+            u_env = np.clip(env.action(action[0]), 0.0, 1.0)
             rows.append((info["time"], u_env, info["grf"].copy(),
                          np.array(getattr(u.sim, "phi", [0.0]), dtype=float).copy()))  # fmt: skip
             if u.render_mode == "rgb_array":

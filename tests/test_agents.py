@@ -221,6 +221,17 @@ def test_rectified_actions_relax_the_lower_half_of_the_box():
         env.action(np.zeros(3))
     with pytest.raises(ValueError, match="unknown action_map"):
         agent_view(gym.make("Jump-v0"), action_map="sigmoid")
+    # A report records what the env was given, through the run's own action map.
+    from agents.evaluate import run_episode
+
+    class Half:  # a stand-in for an SB3 model: every action -0.5
+        def predict(self, obs, deterministic=True):
+            return np.full((1, 8), -0.5, np.float32), None
+
+    for action_map, u in (("rectified", 0.0), ("affine", 0.25)):
+        env = agent_view(gym.make("Jump-v0"), action_map=action_map)
+        rows = run_episode(Half(), None, env, 0, record=True)["rows"]
+        assert rows and all(np.array_equal(r[1], np.full(8, u, np.float32)) for r in rows)
 
 
 def test_start_angle_grid_evaluation():
