@@ -80,7 +80,7 @@ class JumpEnv(gym.Env):
     ``envs.jumper``).  It starts in a static squat and must jump as high as it can.  pymunk does
     the rigid-body dynamics: the toe is pinned while the vertical ground reaction is positive,
     the heel is a unilateral rotary stop (foot flat), and the body flies once the reaction would
-    turn negative (``envs.jumper.simulator``, ``envs.jumper.lift_off``).
+    turn negative (``envs.jumper.simulator``, ``envs.ground.lift_off``).
 
     ## Action Space
 

@@ -31,17 +31,19 @@ import math
 
 from numba import njit
 
-from envs.jumper.chipmunk import (
-    cp_body_set_angle,
-    cp_body_set_angular_velocity,
-    cp_body_set_position,
+from envs.ground.chipmunk import (
+    ANGLE,
+    OMEGA,
+    X,
+    Y,
     cp_body_set_torque,
-    cp_body_set_velocity,
     cp_space_each_body,
     cp_space_step,
+    lower_bodies,
 )
+from envs.ground.contact import read_momentum as _read_momentum
 from envs.jumper.joint_passive import passive_moments
-from envs.jumper.layout import ANGLE, OMEGA, VX, VY, Event, X, Y
+from envs.jumper.layout import Event
 from envs.jumper.muscles import step_kernel
 
 
@@ -83,39 +85,9 @@ def _joint_torques(s, m, u0, u1, ts, mstate, mtable, mscalars, mgeometry, mout, 
 @njit(cache=True)
 def read_momentum(batch, state, model):
     """Copy the body records from the batch into ``state``, then COM, COM velocity and the
-    ground reaction F = sum m_i dv_i / dt + M g over the last step (the joint impulses between
-    bodies cancel; pymunk's constraint impulses are unsigned, so they cannot be used)."""
+    ground reaction F = sum m_i dv_i / dt + M g over the last step
+    (``envs.ground.contact.read_momentum``)."""
     _read_momentum(batch, state[0], model[0])
-
-
-@njit(cache=True)
-def _read_momentum(batch, s, m):
-    rec = s.bodies
-    v_prev = s.v_prev
-    com = s.com
-    com_v = s.com_velocity
-    for i in range(4):
-        for j in range(6):
-            rec[i, j] = batch[i, j]
-    com[0] = com[1] = com_v[0] = com_v[1] = 0.0
-    fx = 0.0
-    fy = 0.0
-    for i in range(4):
-        mass = m.mass[i]
-        com[0] += mass * rec[i, X]
-        com[1] += mass * rec[i, Y]
-        com_v[0] += mass * rec[i, VX]
-        com_v[1] += mass * rec[i, VY]
-        fx += mass * (rec[i, VX] - v_prev[i, 0])
-        fy += mass * (rec[i, VY] - v_prev[i, 1])
-        v_prev[i, 0] = rec[i, VX]
-        v_prev[i, 1] = rec[i, VY]
-    com[0] /= m.total_mass
-    com[1] /= m.total_mass
-    com_v[0] /= m.total_mass
-    com_v[1] /= m.total_mass
-    s.grf[0] = fx / m.dt
-    s.grf[1] = fy / m.dt + m.total_mass * m.gravity
 
 
 @njit(cache=True)
@@ -249,9 +221,7 @@ def run_kernel(
         batch_count[0] = 0
         cp_space_each_body(c.space, c.batch_iterator, c.batch_data)
         if not on_ground:
-            for i in range(4):
-                batch[i, Y] += shift
-                cp_body_set_position(c.bodies[i], batch[i, X], batch[i, Y])
+            lower_bodies(c.bodies, batch, shift)
         s.grf_prev[1] = s.grf[1]
         s.grf_prev[0] = s.grf[0]
         _read_momentum(batch, s, m)
@@ -266,19 +236,3 @@ def run_kernel(
         if event != Event.RAN:
             return k + 1, event
     return n_steps, Event.RAN
-
-
-@njit(cache=True)
-def prime_kernel(chip, saved, torques, dt, n_steps):
-    """``n_steps`` steps under constant segment torques, each undone: the bodies go back to
-    ``saved`` (4, 6) body records; only the joints' warm-start impulses change."""
-    c = chip[0]
-    for _ in range(n_steps):
-        for i in range(4):
-            cp_body_set_torque(c.bodies[i], torques[i])
-        cp_space_step(c.space, dt)
-        for i in range(4):
-            cp_body_set_position(c.bodies[i], saved[i, X], saved[i, Y])
-            cp_body_set_velocity(c.bodies[i], saved[i, VX], saved[i, VY])
-            cp_body_set_angle(c.bodies[i], saved[i, ANGLE])
-            cp_body_set_angular_velocity(c.bodies[i], saved[i, OMEGA])

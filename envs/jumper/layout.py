@@ -3,8 +3,8 @@
 The kernel (``envs.jumper.kernel``) is numba code that reads and writes numpy arrays; these
 layouts name every slot of them.  Structured dtypes (numba reads their fields by name as cheaply
 as array slots) hold the per-simulator constants, the mutable body state and one recorded
-sample per physics step; plain integer constants name the columns of a body record and the
-kernel's events.
+sample per physics step; an enum names the kernel's events (a body record's columns are
+``envs.ground.chipmunk``'s).
 """
 
 from __future__ import annotations
@@ -13,14 +13,10 @@ from enum import IntEnum
 
 import numpy as np
 
+from envs.ground.chipmunk import N_BODY_COLUMNS, chipmunk_dtype
 from envs.jumper.muscle_params import N_MUSCLES
 
 N_SEGMENTS = 4  # foot, shank, thigh, HAT (envs.jumper.body)
-
-# Columns of a body record (one row per segment), the order pymunk.batch reads them in
-# (angle, position, velocity, angular velocity; pymunk.batch.get_body_layout).
-ANGLE, X, Y, VX, VY, OMEGA = range(6)
-N_BODY_COLUMNS = 6
 
 _F8 = np.float64
 
@@ -78,15 +74,7 @@ SAMPLE_DTYPE = np.dtype(
 )
 """One recorded sample, taken at the end of every physics step (``simulate(record=True)``)."""
 
-CHIPMUNK_DTYPE = np.dtype(
-    [
-        ("space", np.uint64),  # cpSpace *
-        ("bodies", np.uint64, (N_SEGMENTS,)),  # cpBody * of foot, shank, thigh, HAT
-        ("batch_iterator", np.uint64),  # pymunk's batched body iterator (a C function)
-        ("batch_data", np.uint64),  # its pmBatchedData *
-    ],
-    align=True,
-)
+CHIPMUNK_DTYPE = chipmunk_dtype(N_SEGMENTS)
 """Addresses of the Chipmunk objects the kernel calls into (one record)."""
 
 

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from envs.jumper.layout import ANGLE, OMEGA, SAMPLE_DTYPE
+from envs.ground.chipmunk import ANGLE, OMEGA
+from envs.jumper.layout import SAMPLE_DTYPE
 from envs.jumper.posture import posture_angles
 from envs.jumper.schedule import SwitchSchedule, step_inputs
 from envs.jumper.simulator import DEFAULT_PHYSICS_DT_S, JumperSimulator

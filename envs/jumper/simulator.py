@@ -8,7 +8,7 @@ Python objects build the Space and handle the rare events (reset, lift-off).
 * The ground reaction is the bodies' momentum change, ``F = sum m_i dv_i / dt + M g``.
 * Lift-off is found at the end of the physics step whose mean vertical reaction comes out
   negative; the pin's pull after the interpolated zero crossing is then given back in closed
-  form (``envs.jumper.lift_off``), so the jump height is continuous in the switch times.
+  form (``envs.ground.lift_off``), so the jump height is continuous in the switch times.
 * In flight the kernel removes pymunk's g dt^2 / 2 per-step rise above the exact ballistic
   motion, so the COM flight and the apex are exact (tests/test_jumper.py: H is constant).
 """
@@ -22,7 +22,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from envs.constants import GRAVITY
-from envs.jumper import chipmunk, kernel
+from envs.ground import chipmunk
+from envs.ground.chipmunk import ANGLE, OMEGA
+from envs.ground.lift_off import pin_release
+from envs.jumper import kernel
 from envs.jumper.body import (
     PANDY_BODY,
     BodyParameters,
@@ -36,15 +39,12 @@ from envs.jumper.joint_passive import (
     joint_passive_moments,
 )
 from envs.jumper.layout import (
-    ANGLE,
     BODY_STATE_DTYPE,
     MODEL_DTYPE,
-    OMEGA,
     SAMPLE_DTYPE,
     Event,
     failure_reasons,
 )
-from envs.jumper.lift_off import pin_release
 from envs.jumper.muscle_params import N_LEGS, N_MUSCLES, PANDY_MUSCLES, MuscleParameters
 from envs.jumper.muscles import MuscleSet
 from envs.jumper.posture import (
@@ -128,7 +128,7 @@ class JumperSimulator:
         self._no_switch = np.full((1, N_MUSCLES), self.physics_dt)  # t_switch: no switch
         self._static_cache: dict[bytes, object] = {}
         self.space, self.bodies = build_space(body)
-        self._batch = chipmunk.BodyBatch(self.space)
+        self._batch = chipmunk.BodyBatch(self.space, len(self.bodies))
         self._chip = chipmunk.handles(self.space, self.bodies, self._batch)
         self.record_log = True  # keep step inputs so that pickling can replay them
         self.reset(posture_angles(initial_posture))
@@ -198,7 +198,7 @@ class JumperSimulator:
         saved = np.array(
             [(b.angle, *b.position, *b.velocity, b.angular_velocity) for b in self.bodies]
         )
-        kernel.prime_kernel(self._chip, saved, torques, self.physics_dt, PRIME_STEPS)
+        chipmunk.prime_solver(self._chip, saved, torques, self.physics_dt, PRIME_STEPS)
 
     def __getstate__(self) -> dict:
         # pymunk does not pickle its solver's warm-start impulses, so a pickled Space continues
@@ -411,7 +411,7 @@ class JumperSimulator:
     def _lift_off(self) -> None:
         """Leave the ground after the step whose mean vertical reaction came out negative,
         undoing the toe pin's pull after the interpolated zero crossing
-        (``envs.jumper.lift_off``)."""
+        (``envs.ground.lift_off``)."""
         t_end = self.time
         r = pin_release(self.grf, self._state["grf_prev"][0], self.physics_dt, self.total_mass)
         for b, cbody in zip(self.bodies, self._chip["bodies"][0], strict=True):

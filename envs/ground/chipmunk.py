@@ -1,8 +1,9 @@
 """The bridge to Chipmunk, pymunk's C library, for compiled (numba) code.
 
-The physics-step loop (``envs.jumper.kernel``) calls Chipmunk's C functions directly instead
-of going through pymunk's Python objects: from Python the glue cost more than the physics
-(~20 us per step against ~9 us of muscle and solver work; scripts/bench_jump.py).
+The physics-step loops (``envs.jumper.kernel``, ``envs.ankle.kernel``) call Chipmunk's C
+functions directly instead of going through pymunk's Python objects: from Python the glue cost
+more than the physics (~20 us per step against ~9 us of muscle and solver work for the
+four-segment jumper; scripts/bench_jump.py).
 
 * Each function is declared to numba as an external symbol (:func:`_external`); :func:`bind`
   registers the symbols' addresses with LLVM and checks the calling convention, once, before
@@ -24,12 +25,14 @@ import pymunk.batch
 from numba import njit, types
 from pymunk._chipmunk_cffi import ffi, lib
 
-from envs.jumper.layout import CHIPMUNK_DTYPE, N_BODY_COLUMNS, N_SEGMENTS
-
 if ffi.sizeof("void *") != 8:  # the declarations below pass pointers as 64-bit ints
-    raise ImportError("envs.jumper.chipmunk needs a 64-bit platform")
+    raise ImportError("envs.ground.chipmunk needs a 64-bit platform")
 
 _U64, _F64 = types.uint64, types.float64
+# Columns of a body record (one row per body), the order pymunk.batch reads them in
+# (angle, position, velocity, angular velocity; pymunk.batch.get_body_layout).
+ANGLE, X, Y, VX, VY, OMEGA = range(6)
+N_BODY_COLUMNS = 6
 _FUNCTIONS = {  # Chipmunk function -> argument types (all return void)
     "cpSpaceStep": (_U64, _F64),
     "cpSpaceEachBody": (_U64, _U64, _U64),
@@ -95,9 +98,22 @@ def bind() -> None:
         )
 
 
+def chipmunk_dtype(n_bodies: int) -> np.dtype:
+    """The record of the Chipmunk addresses a kernel calls into, for ``n_bodies`` bodies."""
+    return np.dtype(
+        [
+            ("space", np.uint64),  # cpSpace *
+            ("bodies", np.uint64, (n_bodies,)),  # cpBody * of the moving bodies, in order
+            ("batch_iterator", np.uint64),  # pymunk's batched body iterator (a C function)
+            ("batch_data", np.uint64),  # its pmBatchedData *
+        ],
+        align=True,
+    )
+
+
 def handles(space: pymunk.Space, bodies: list[pymunk.Body], batch: BodyBatch) -> np.ndarray:
-    """The ``CHIPMUNK_DTYPE`` record of a Space, its four segment bodies and a batch reader."""
-    h = np.zeros(1, dtype=CHIPMUNK_DTYPE)
+    """The :func:`chipmunk_dtype` record of a Space, its moving bodies and a batch reader."""
+    h = np.zeros(1, dtype=chipmunk_dtype(len(bodies)))
     h["space"] = address(space._space)
     h["bodies"][0] = [address(b._body) for b in bodies]
     h["batch_iterator"] = address(_BATCH_ITERATOR)
@@ -110,16 +126,18 @@ class BodyBatch:
 
     pymunk.batch.get_space_bodies without its per-call allocations: the batch record and a
     numpy view of its float array are made once, and made again by :meth:`fill` if pymunk
-    grew the array (the static body joins the iteration once the toe pin holds it: five
-    bodies from the first reset on).  The body count changes only in Python (reset,
+    grew the array (the static body joins the iteration once the toe pin holds it, after
+    the moving bodies).  The body count changes only in Python (reset,
     lift-off), so the views the kernel is handed on each call stay valid during the call.
 
     Attributes:
         count: (1,) int32 view of the number of floats filled (the kernel zeroes it).
-        values: (n_bodies, 6) float64 view of the filled records; rows 0-3 are the segments.
+        values: (n, 6) float64 view of the filled records; the first ``n_bodies`` rows are the
+            moving bodies in the order they were added.
     """
 
-    def __init__(self, space: pymunk.Space) -> None:
+    def __init__(self, space: pymunk.Space, n_bodies: int) -> None:
+        self.n_bodies = n_bodies
         self._cspace = space._space
         self._buffer = pymunk.batch.Buffer()
         data = ffi.new("pmBatchedData *")
@@ -139,10 +157,42 @@ class BodyBatch:
         self._array.num = 0
         lib.cpSpaceEachBody(self._cspace, _BATCH_ITERATOR, self._data)
         n = int(self._array.num)
-        if n < N_SEGMENTS * N_BODY_COLUMNS:
-            raise RuntimeError(f"pymunk's batch read {n} floats for {N_SEGMENTS} bodies")
+        if n < self.n_bodies * N_BODY_COLUMNS:
+            raise RuntimeError(f"pymunk's batch read {n} floats for {self.n_bodies} bodies")
         if self._array.arr != self._pointer or n != self.values.size:
             self._pointer = self._array.arr
             raw = ffi.buffer(self._array.arr, 8 * n)
             self.values = np.frombuffer(raw, dtype=np.float64).reshape(-1, N_BODY_COLUMNS)
         return self.values
+
+
+@njit(cache=True)
+def lower_bodies(cbodies, batch, dy):
+    """Move every body of ``cbodies`` (addresses) down by ``-dy`` (``dy`` < 0 lowers), in
+    Chipmunk and in the batch records read after the step.
+
+    In flight pymunk moves the positions with the start-of-step velocity, so its flight rises
+    g dt^2 / 2 per step above the exact ballistic motion, uniformly (no joint notices):
+    the kernels lower every body by that much after each flight step."""
+    for i in range(cbodies.shape[0]):
+        batch[i, Y] += dy
+        cp_body_set_position(cbodies[i], batch[i, X], batch[i, Y])
+
+
+@njit(cache=True)
+def prime_solver(chip, saved, torques, dt, n_steps):
+    """``n_steps`` steps under constant body torques, each undone: the bodies go back to
+    ``saved`` (n, 6) body records; only the joints' warm-start impulses change.
+
+    pymunk warm-starts each step from the previous step's impulses and new joints start from
+    zero, so the first steps of a static hold under-load them; this converges them."""
+    c = chip[0]
+    for _ in range(n_steps):
+        for i in range(saved.shape[0]):
+            cp_body_set_torque(c.bodies[i], torques[i])
+        cp_space_step(c.space, dt)
+        for i in range(saved.shape[0]):
+            cp_body_set_position(c.bodies[i], saved[i, X], saved[i, Y])
+            cp_body_set_velocity(c.bodies[i], saved[i, VX], saved[i, VY])
+            cp_body_set_angle(c.bodies[i], saved[i, ANGLE])
+            cp_body_set_angular_velocity(c.bodies[i], saved[i, OMEGA])
