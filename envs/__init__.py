@@ -4,6 +4,8 @@ Importing this package registers:
 
 * ``RodJump-v0``: a rod thrown up by a bounded ground torque (exact optimum in ``optimal.rod``).
 * ``Jump-v0``: the four-segment, eight-muscle jumper of Pandy et al. (1990).
+* ``AnkleJump-v0``: the ankle-only jumper of Zajac, Wicke & Levine (1984), torque models A, B
+  and C (``model=``; optimum in ``optimal.ankle``).
 
 ``gymnasium.make("envs:RodJump-v0")`` imports the package itself.
 """
@@ -33,6 +35,12 @@ def register_envs() -> None:
             entry_point="envs.jumper.env:JumpEnv",
             max_episode_steps=200,
             reward_threshold=0.601,
+        )
+    if "AnkleJump-v0" not in registry:
+        register(
+            id="AnkleJump-v0",
+            entry_point="envs.ankle.env:AnkleJumpEnv",
+            max_episode_steps=200,
         )
 
 

@@ -90,7 +90,22 @@ def _jumper_jump(t: float) -> np.ndarray:
     return np.array([1.0 if m in on else 0.0 for m in MUSCLES], dtype=np.float32)
 
 
+def _ankle_jump(t: float) -> np.ndarray:
+    """Relax and fall forward for 0.9 s, then full excitation (tests/test_ankle.py)."""
+    return np.array([0.0 if t < 0.9 else 1.0], dtype=np.float32)
+
+
 ENV_CASES: dict[str, EnvCase] = {
+    "AnkleJump-v0": EnvCase(
+        "AnkleJump-v0",
+        jump_action=_ankle_jump,
+        random_start={"reset_noise_scale": 0.5},
+        reset_options={"lean_deg": 3.0},
+        frame_shape=(480, 360, 3),
+        phases=frozenset({"flat", "heel_off", "flight"}),
+        extra_info_keys=frozenset({"com", "com_velocity", "torque", "failure"}),
+        extra_final_info_keys=frozenset({"jump_height", "heel_off_time"}),
+    ),
     "Jump-v0": EnvCase(
         "Jump-v0",
         jump_action=_jumper_jump,
