@@ -67,10 +67,11 @@ def reference_path(env_id: str = ENV_ID, posture: str = "squat") -> Path:
     return REFERENCE_DIR / f"{env_id}-{posture}.json"
 
 
-def load_reference(
-    env_id: str = ENV_ID, posture: str = "squat", path: Path | None = None
-) -> Reference:
+def load_reference(env_id: str = ENV_ID, posture: str = "squat", path: Path | None = None):
     """Load the shipped reference for ``env_id`` and ``posture`` (or the file ``path``).
+
+    For ``AnkleJump-v0`` the second argument is the torque model ("A", "B" or "C") and the
+    result an ``optimal.ankle_reference.AnkleReference``.
 
     Raises:
         ReferenceNotFoundError: no reference is shipped for that env and posture.
@@ -78,6 +79,13 @@ def load_reference(
     """
     if path is not None and not Path(path).exists():
         raise ReferenceNotFoundError(f"no reference file {path}")
+    if env_id == "AnkleJump-v0" or (path is not None and Path(path).name.startswith("Ankle")):
+        from optimal.ankle_reference import read_reference
+
+        path = Path(path) if path is not None else reference_path(env_id, posture)
+        if not path.exists():
+            raise ReferenceNotFoundError(f"no reference for {env_id!r}, model {posture!r}")
+        return read_reference(path)
     path = Path(path) if path is not None else reference_path(env_id, posture)
     if not path.exists():
         known = sorted(p.stem for p in REFERENCE_DIR.glob("*.json"))

@@ -104,8 +104,8 @@ class AnkleActuator:
     """
 
     t0_saturation_Nm: float = 340.0  # ZWL L532
-    t0_ref_Nm: float = 230.0  # T0 at theta_ref (calibrated: optimal.ankle --calibrate)
-    t0_decay_per_rad: float = 1.5  # (calibrated: optimal.ankle --calibrate)
+    t0_ref_Nm: float = 228.60  # T0 at theta_ref (calibrated: optimal.ankle --calibrate)
+    t0_decay_per_rad: float = 3.5675  # (calibrated: optimal.ankle --calibrate)
     t0_scale: float = 1.0  # a variant curve: the nominal one times this (ZWL L530)
     theta_ref_deg: float = 124.31  # standing: theta1 34.31 + theta2 90 deg
     tau_s: float = 0.100  # models A and B, nominal time constant (L546)
@@ -120,11 +120,18 @@ class AnkleActuator:
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{f.name} must be a positive finite number, got {v!r}")
 
+    def _unsaturated(self, theta_rad: float) -> float:
+        d = theta_rad - math.radians(self.theta_ref_deg)
+        return self.t0_scale * self.t0_ref_Nm * math.exp(-self.t0_decay_per_rad * d)
+
     def t0(self, theta_rad: float) -> float:
         """Isometric torque T0 at ankle angle ``theta_rad`` (N m)."""
-        d = theta_rad - math.radians(self.theta_ref_deg)
-        raw = self.t0_scale * self.t0_ref_Nm * math.exp(-self.t0_decay_per_rad * d)
-        return min(self.t0_saturation_Nm, raw)
+        return min(self.t0_saturation_Nm, self._unsaturated(theta_rad))
+
+    def t0_slope(self, theta_rad: float) -> float:
+        """dT0/dtheta (N m/rad): 0 where the curve is saturated."""
+        raw = self._unsaturated(theta_rad)
+        return 0.0 if raw >= self.t0_saturation_Nm else -self.t0_decay_per_rad * raw
 
 
 ZWL_BODY = AnkleBody()

@@ -273,8 +273,11 @@ class AnkleSimulator:
         u0 = np.atleast_1d(np.asarray(u_before, dtype=float))
         u1 = u0 if u_after is None else np.atleast_1d(np.asarray(u_after, dtype=float))
         ts = self._no_switch if t_switch is None else np.atleast_1d(np.asarray(t_switch, float))
-        if {u0.shape, u1.shape, ts.shape} - {(1,), (n_steps,)} or u0.ndim != 1:
-            raise ValueError(f"inputs must be scalars or ({n_steps},); got {u0.shape}, {u1.shape}")
+        shapes = {u0.shape, u1.shape, ts.shape}
+        if shapes - {(1,), (n_steps,)}:
+            raise ValueError(f"inputs must be scalars or ({n_steps},); got {sorted(shapes)}")
+        if len(shapes) > 1:  # one row per step for all three
+            u0, u1, ts = (np.broadcast_to(a, (n_steps,)).copy() for a in (u0, u1, ts))
         if self.record_log:
             self._log.append((u0.copy(), u1.copy(), ts.copy(), n_steps))
         per_step, done = u0.shape[0] > 1, 0
