@@ -5,6 +5,8 @@
 * ``Jump-v0``: the shipped bang-bang reference of :mod:`optimal.reference` for the posture; the
   score is ``jump_height / reference.jump_height`` (Pandy's jump height, apex COM height minus
   the standing COM height).
+* ``AnkleJump-v0``: the shipped optimum of the torque model (``optimal.ankle``) from the
+  default start (its lean, the nominal plantarflexor); the score is ZWL's P' over its P'.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from envs.ankle.env import AnkleJumpEnv
+from envs.ankle.params import ZWL_ACTUATOR
 from envs.jumper.env import JumpEnv
 from envs.rod.env import RodJumpEnv
 from optimal.rod import optimal_apex_height
@@ -33,6 +37,24 @@ def jump_reference_height(posture: str) -> float | None:
         return None
 
 
+@lru_cache(maxsize=8)
+def ankle_reference(model: str):
+    """The shipped AnkleJump-v0 optimum of a torque model, or None if none is shipped."""
+    from optimal.reference import ReferenceNotFoundError, load_reference
+
+    try:
+        return load_reference("AnkleJump-v0", model)
+    except ReferenceNotFoundError:
+        return None
+
+
+def _ankle_optimum(env: AnkleJumpEnv, lean_deg: float) -> float | None:
+    """The optimum of an AnkleJump-v0 start: shipped for the default lean and plantarflexor."""
+    ref = ankle_reference(env.model)
+    same = ref is not None and env.actuator == ZWL_ACTUATOR and lean_deg == ref.lean_deg
+    return ref.jump_height if same and env.physics_dt == ref.physics_dt else None
+
+
 class ScoreWrapper(gym.Wrapper):
     """Adds ``height``, ``optimal_height``, ``fraction_of_optimal`` to the last step's info.
 
@@ -42,7 +64,7 @@ class ScoreWrapper(gym.Wrapper):
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
-        if not isinstance(env.unwrapped, (RodJumpEnv, JumpEnv)):
+        if not isinstance(env.unwrapped, (RodJumpEnv, JumpEnv, AnkleJumpEnv)):
             raise TypeError(f"no optimum known for {type(env.unwrapped).__name__}")
         self._rod = isinstance(env.unwrapped, RodJumpEnv)
         self._h_start = 0.0
@@ -55,6 +77,8 @@ class ScoreWrapper(gym.Wrapper):
         if self._rod:
             opt = optimal_apex_height(u.params, info["start_angle"], info["start_angular_velocity"])
             self._optimum = opt - self._h_start
+        elif isinstance(u, AnkleJumpEnv):
+            self._optimum = _ankle_optimum(u, info["lean_deg"])
         elif info.get("posture") is None:  # joint_angles_deg: no shipped optimum
             self._optimum = None
         else:

@@ -20,11 +20,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import numpy as np
+from typing import NamedTuple
 
 from envs.ankle.params import AnkleActuator, AnkleBody
 from envs.constants import GRAVITY as G
+
+
+class Inertia(NamedTuple):
+    """The constants of the equations of motion (module docstring)."""
+
+    m11: float
+    m22: float
+    h: float
+    a1: float
+    m2l3: float
 
 
 @dataclass(frozen=True)
@@ -39,14 +48,16 @@ class Plant:
     def theta1_flat(self) -> float:
         return math.radians(self.body.theta1_flat_deg)
 
-    def constants(self):
+    def constants(self) -> Inertia:
         b = self.body
         lf = b.foot_m
-        m11 = b.i1_kgm2 + b.m1_kg * b.l1_m**2 + b.m2_kg * lf**2
-        m22 = b.i2_kgm2 + b.m2_kg * b.l3_m**2
-        h = b.m2_kg * lf * b.l3_m
-        a1 = b.m1_kg * b.l1_m + b.m2_kg * lf
-        return m11, m22, h, a1, b.m2_kg * b.l3_m
+        return Inertia(
+            m11=b.i1_kgm2 + b.m1_kg * b.l1_m**2 + b.m2_kg * lf**2,
+            m22=b.i2_kgm2 + b.m2_kg * b.l3_m**2,
+            h=b.m2_kg * lf * b.l3_m,
+            a1=b.m1_kg * b.l1_m + b.m2_kg * lf,
+            m2l3=b.m2_kg * b.l3_m,
+        )
 
     # ------------------------------------------------------------------ actuator
     def torque(self, x: float, theta: float) -> float:
@@ -96,31 +107,31 @@ class Plant:
     # ------------------------------------------------------------------ mechanics
     def heel_down(self, th2: float, w2: float, t: float) -> tuple[float, float]:
         """(theta2'', heel moment R) with the heel down under torque ``t``."""
-        m11, m22, h, a1, m2l3 = self.constants()
+        c = self.constants()
         th1 = self.theta1_flat
-        m12 = h * math.cos(th1 + th2)
-        acc = (t - G * m2l3 * math.cos(th2)) / m22
-        r = m12 * acc - h * math.sin(th1 + th2) * w2**2 + G * a1 * math.cos(th1) - t
+        m12 = c.h * math.cos(th1 + th2)
+        acc = (t - G * c.m2l3 * math.cos(th2)) / c.m22
+        r = m12 * acc - c.h * math.sin(th1 + th2) * w2**2 + G * c.a1 * math.cos(th1) - t
         return acc, r
 
     def boundary_torque(self, th2: float, w2: float) -> float:
         """T*: the torque with the heel down and the centre of pressure at the toes (R = 0)."""
-        m11, m22, h, a1, m2l3 = self.constants()
+        c = self.constants()
         th1 = self.theta1_flat
-        m12 = h * math.cos(th1 + th2)
-        num = G * a1 * math.cos(th1) - h * math.sin(th1 + th2) * w2**2
-        num -= m12 * G * m2l3 * math.cos(th2) / m22
-        return num / (1.0 - m12 / m22)
+        m12 = c.h * math.cos(th1 + th2)
+        num = G * c.a1 * math.cos(th1) - c.h * math.sin(th1 + th2) * w2**2
+        num -= m12 * G * c.m2l3 * math.cos(th2) / c.m22
+        return num / (1.0 - m12 / c.m22)
 
     def heel_off(self, th1, th2, w1, w2, t) -> tuple[float, float]:
         """(theta1'', theta2'') with the heel off the floor (R = 0), toes pinned."""
-        m11, m22, h, a1, m2l3 = self.constants()
-        m12 = h * math.cos(th1 + th2)
+        c = self.constants()
+        m12 = c.h * math.cos(th1 + th2)
         s = math.sin(th1 + th2)
-        f1 = t + h * s * w2**2 - G * a1 * math.cos(th1)
-        f2 = t + h * s * w1**2 - G * m2l3 * math.cos(th2)
-        det = m11 * m22 - m12 * m12
-        return (m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det
+        f1 = t + c.h * s * w2**2 - G * c.a1 * math.cos(th1)
+        f2 = t + c.h * s * w1**2 - G * c.m2l3 * math.cos(th2)
+        det = c.m11 * c.m22 - m12 * m12
+        return (c.m22 * f1 - m12 * f2) / det, (c.m11 * f2 - m12 * f1) / det
 
     def com(self, th1, th2, w1=0.0, w2=0.0, a1dd=0.0, a2dd=0.0):
         """COM (x, y), its velocity and vertical acceleration (ZWL App. A, eqs A3-A7)."""

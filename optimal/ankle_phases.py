@@ -63,7 +63,10 @@ def _phase_one(p: Plant, lean_deg: float, relax_s: float, t_max: float):
             acc, _ = p.heel_down(y[0], y[1], torque)
             return [y[1], acc, p.state_rate(y[2], u, th1 + y[0], y[1])]
 
-        reach = _ev(lambda t, y: p.torque(y[2], th1 + y[0]) - p.boundary_torque(y[0], y[1]), True, 1.0)
+        def over(t, y):  # the torque reaches T*
+            return p.torque(y[2], th1 + y[0]) - p.boundary_torque(y[0], y[1])
+
+        reach = _ev(over, True, 1.0)
         fall = _ev(lambda t, y: y[0] - (0.5 * math.pi - FALL_THETA2), True, -1.0)
         sol = solve_ivp(rhs, (t0, t1), y0, "DOP853", events=(reach, fall), rtol=RTOL, atol=ATOL,
                         dense_output=True)  # fmt: skip
@@ -77,7 +80,7 @@ def _phase_one(p: Plant, lean_deg: float, relax_s: float, t_max: float):
 
 
 def boundary_rhs(p: Plant):
-    th1 = p.theta1_flat
+    """Phase II's ODE in (theta2, omega2): heel down, T = T*."""
 
     def rhs(t, y):
         acc, _ = p.heel_down(y[0], y[1], p.boundary_torque(y[0], y[1]))
@@ -147,11 +150,13 @@ def _samples(p: Plant, sols1, sol2, sol3, t_b, t_s, t_l, n_per_s: int = 2000) ->
     """Time series of a run: t, theta1, theta2, omega1, omega2, torque, u, Fv, phase."""
     th1 = p.theta1_flat
     rows = []
-    for (sol, u), (a, b) in zip(sols1, ((0.0, sols1[0][0].t[-1]), (sols1[0][0].t[-1], t_b)), strict=False):
+    t_brake = sols1[0][0].t[-1]
+    spans = ((0.0, t_brake), (t_brake, t_b))
+    for (sol, u), (a, b) in zip(sols1, spans, strict=False):
         for t in np.linspace(a, b, max(2, int((b - a) * n_per_s)), endpoint=False):
             y = sol.sol(t)
             torque = p.torque(y[2], th1 + y[0])
-            acc, r = p.heel_down(y[0], y[1], torque)
+            acc, _ = p.heel_down(y[0], y[1], torque)
             rows.append((t, th1, y[0], 0.0, y[1], torque, u, _fv(p, th1, y[0], 0, y[1], 0, acc), 1))
     if sol2 is not None:
         for t in np.linspace(t_b, t_s, max(2, int((t_s - t_b) * n_per_s)), endpoint=False):

@@ -38,17 +38,17 @@ class ThreePhasePolicy:
     hold_s: float = 5e-4
     margin_Nm: float = 0.0
     mode: int = 1  # the phase the policy is in
+    switch_time: float | None = None  # when phase III began (s)
 
     def reset(self) -> None:
-        self.mode = 1
+        self.mode, self.switch_time = 1, None
 
     def __call__(self, t: float, sim: AnkleSimulator) -> float:
         p = self.plant
         th2, (w1, w2) = sim.theta2, sim.omega
-        if self.mode == 2 and th2 <= self.switch_theta2:
-            self.mode = 3
-        if self.mode == 3 or not sim.on_ground:
-            self.mode = 3
+        if self.mode != 3 and ((self.mode == 2 and th2 <= self.switch_theta2) or not sim.on_ground):
+            self.mode, self.switch_time = 3, t
+        if self.mode == 3:
             return 1.0
         if self.mode == 1 and t < self.relax_s:
             return 0.0

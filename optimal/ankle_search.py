@@ -27,7 +27,7 @@ from envs.ankle.simulator import AnkleSimulator
 NODES = 24
 T_MAX_S = 2.0
 OUT_DIR = Path("runs/ankle_search")
-STARTS = ("cold-0", "cold-1", "cold-2", "heel-drop", "warm")
+STARTS = ("cold-0", "cold-1", "heel-drop", "fall-push", "warm")
 FAIL = 0.5  # a run without a flight apex scores (highest H on the ground - standing) - FAIL
 
 
@@ -72,15 +72,16 @@ def start_point(name: str, model: str, rng: np.random.Generator) -> np.ndarray:
     durations = np.zeros(NODES)  # equal durations, T_MAX_S / NODES each
     if name.startswith("cold"):
         return np.concatenate([rng.uniform(0.0, 1.0, NODES), durations])
+    t = (np.arange(NODES) + 0.5) * T_MAX_S / NODES
     if name == "heel-drop":  # up on the toes for 0.2 s, down, relax, then full
-        t = (np.arange(NODES) + 0.5) * T_MAX_S / NODES
         levels = np.where(t < 0.2, 1.0, np.where(t < 1.0, 0.0, 1.0))
         return np.concatenate([levels, durations])
+    if name == "fall-push":
+        return np.concatenate([np.where(t < 0.95, 0.0, 1.0), durations])
     from optimal.reference import load_reference
 
     ref = load_reference("AnkleJump-v0", model)
     dt = ref.physics_dt
-    t = (np.arange(NODES) + 0.5) * T_MAX_S / NODES
     levels = [ref.excitation(min(s, len(ref.excitation_physics) * dt - dt)) for s in t]
     return np.concatenate([levels, durations])
 
@@ -92,8 +93,14 @@ def search(model: str, name: str, seed: int, max_evals: int, lean_deg: float = 1
     sim = AnkleSimulator(model)
     x0 = start_point(name, model, rng)
     sigma = 0.1 if name == "warm" else 0.3
-    opts = {"seed": seed + 1, "maxfevals": max_evals, "verbose": -9, "tolfun": 1e-12,
-            "tolflatfitness": 10**6, "tolstagnation": 10**6}  # run the whole budget
+    opts = {
+        "seed": seed + 1,
+        "maxfevals": max_evals,
+        "verbose": -9,
+        "tolfun": 1e-12,
+        "tolflatfitness": 10**6,
+        "tolstagnation": 10**6,
+    }  # run the whole budget
     es = cma.CMAEvolutionStrategy(x0, sigma, opts)
     t0 = time.time()
     while not es.stop():
@@ -134,7 +141,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--models", nargs="+", default=["A", "B", "C"])
     ap.add_argument("--starts", nargs="+", default=list(STARTS))
-    ap.add_argument("--max-evals", type=int, default=20000)
+    ap.add_argument("--max-evals", type=int, default=5000)
     ap.add_argument("--out", type=Path, default=OUT_DIR)
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -66,3 +66,34 @@ Jump-v0:
     net_arch: [128, 128]
     log_std_init: -0.5
   env_kwargs: {}
+
+# AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
+AnkleJump-v0-A: &ankle_ppo
+  base_env: AnkleJump-v0
+  n_timesteps: 1000000    # ~200-step episodes; the issue allows a 30 min run
+  n_envs: 4
+  policy: MlpPolicy
+  n_steps: 512            # 4 x 512 = 2048 samples per update (zoo default)
+  batch_size: 256
+  # Undiscounted: the optimum waits ~0.9 s relaxed before it pushes (docs/discounting.md).
+  gamma: 1.0
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true
+  # The optimum ends near the 2 s limit: the remaining time is part of the state.
+  time_feature: true
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -0.5
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B:
+  <<: *ankle_ppo
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C:
+  <<: *ankle_ppo
+  env_kwargs: {model: C}

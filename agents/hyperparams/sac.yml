@@ -69,3 +69,36 @@ Jump-v0:
   policy_kwargs:
     net_arch: [128, 128]
   env_kwargs: {}
+
+# AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
+AnkleJump-v0-A: &ankle_sac
+  base_env: AnkleJump-v0
+  n_timesteps: 150000     # SAC at ~100 steps/s here: a run fits the issue's 30 min
+  n_envs: 1
+  policy: MlpPolicy
+  learning_rate: 3.0e-4   # zoo Hopper-v3
+  buffer_size: 150000
+  batch_size: 256
+  # Undiscounted: the optimum waits ~0.9 s relaxed before it pushes (docs/discounting.md).
+  gamma: 1.0
+  # The optimum ends near the 2 s limit: the remaining time is part of the state, and a
+  # truncation is then a true terminal.
+  time_feature: true
+  replay_buffer_kwargs: {handle_timeout_termination: false}
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  learning_starts: 5000
+  ent_coef: auto
+  normalize: {norm_obs: true, norm_reward: false}
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B:
+  <<: *ankle_sac
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C:
+  <<: *ankle_sac
+  env_kwargs: {model: C}

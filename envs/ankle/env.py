@@ -109,7 +109,7 @@ class AnkleJumpEnv(gym.Env):
     | model             | "C"     | -    | torque model "A", "B" or "C"                     |
     | actuator          | ZWL     | -    | ``envs.ankle.params.AnkleActuator`` (variants)   |
     | control_dt        | 0.01    | s    | control step, ``env.unwrapped.dt``               |
-    | physics_dt        | 5e-4    | s    | pymunk step; control_dt must be a multiple       |
+    | physics_dt        | 2.5e-4  | s    | pymunk step; control_dt must be a multiple       |
     | lean_deg          | 1.0     | deg  | default forward lean at reset                    |
     | reward_mode       | "dense" | -    | "dense" or "sparse"                              |
     | reset_noise_scale | 0.0     | deg  | uniform lean noise at reset                      |

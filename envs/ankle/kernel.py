@@ -59,6 +59,7 @@ STATE_DTYPE = np.dtype(
         ("grf_prev", _F8, (2,)),
         ("actuator", _F8),  # the torque model's state (envs.ankle.actuator)
         ("torque", _F8),  # ankle torque of the last step (N m)
+        ("omega_prev", _F8),  # ankle rate at the start of the last step (rad/s)
         ("time", _F8),
         ("heel_off_time", _F8),  # end of the first step with the heel off (s); -1: not yet
         ("max_ground_height", _F8),  # highest H on the ground (m)
@@ -155,6 +156,28 @@ def record_sample(samples, k, s, u):
 
 
 @njit(cache=True)
+def _step_actuator(s, u0, u1, ts, dt, a):
+    """Advance the torque model over the step; returns the torque applied during it.
+
+    Chipmunk moves the angles over a step with the step's end rate (symplectic Euler), so
+    the torque model sees that rate, predicted from the last two (2 w_k - w_(k-1)), and the
+    ankle angle at the step's midpoint; the torque applied is the model's at the midpoint.
+    The height still converges at first order (pymunk's step is first order), but every model
+    is then within 0.1 % of the ODE at 0.25 ms; with the start-of-step angle model A was
+    0.18 % off there (the steep T0(theta) read one step late; docs/ankle-jump.md)."""
+    theta, omega = ankle_angle(s.bodies)
+    rate = 2.0 * omega - s.omega_prev
+    s.omega_prev = omega
+    mid, half = theta + 0.5 * dt * rate, 0.5 * dt
+    x = advance(s.actuator, u0, u1, ts, mid, rate, half, a)
+    t = torque(x, mid, a)
+    rest = ts - half  # the switch, if any, in the second half
+    s.actuator = advance(x, u0 if rest > 0.0 else u1, u1, max(rest, 0.0), mid, rate, half, a)
+    s.torque = t
+    return t
+
+
+@njit(cache=True)
 def run_kernel(n_steps, u0s, u1s, tss, on_ground, chip, batch_count, batch, model, state, act,
                samples):  # fmt: skip
     """Advance up to ``n_steps`` physics steps; returns (steps taken, Event).
@@ -173,10 +196,7 @@ def run_kernel(n_steps, u0s, u1s, tss, on_ground, chip, batch_count, batch, mode
     shift = -0.5 * m.gravity * m.dt * m.dt
     for k in range(n_steps):
         r = k if u0s.shape[0] > 1 else 0
-        theta, omega = ankle_angle(s.bodies)
-        s.actuator = advance(s.actuator, u0s[r], u1s[r], tss[r], theta, omega, m.dt, a)
-        t = torque(s.actuator, theta, a)
-        s.torque = t
+        t = _step_actuator(s, u0s[r], u1s[r], tss[r], m.dt, a)
         cp_body_set_torque(c.bodies[0], -t)  # theta1 up (heel up) on the foot
         cp_body_set_torque(c.bodies[1], t)  # theta2 up (backward) on the body
         cp_space_step(c.space, m.dt)

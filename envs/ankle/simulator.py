@@ -41,9 +41,14 @@ from envs.ground.contact import (
 )
 from envs.ground.lift_off import pin_release
 
-# Chosen by the convergence study (scripts/ankle_convergence.py, tests/test_ankle.py).
-DEFAULT_PHYSICS_DT_S = 5e-4
-SOLVER_ITERATIONS = 30  # with the ground constraints solved first (reset): tests/test_ankle.py
+# Chosen by the convergence study (scripts/ankle_convergence.py, docs/ankle-jump.md): at
+# 0.25 ms the three-phase optimum's height is within 0.1 % of the reduced-coordinate ODE's
+# (optimal.ankle_ode) for A, B and C and within 0.1 % of the 0.0625 ms height; at 0.5 ms
+# model A's was 0.11 % off (pymunk's step is first order).
+DEFAULT_PHYSICS_DT_S = 2.5e-4
+# With the ground constraints solved first (reset); 60 changed the optimum's height by < 2e-7
+# relative, 15 by 1.2e-4 (model A).
+SOLVER_ITERATIONS = 30
 PRIME_STEPS = 30  # undone solver steps at reset that converge the warm start
 # rad/s: beyond it the simulation has failed.  Not 100 as for Jump-v0: in flight the full
 # torque swings the foot (0.022 kg m^2 about the ankle) to its stop at up to 130 rad/s.
@@ -163,7 +168,7 @@ class AnkleSimulator:
         chipmunk.prime_solver(self._chip, saved, torques, self.physics_dt, PRIME_STEPS)
         s = self._state
         s["time"], s["heel_off_time"], s["grf_prev"] = 0.0, -1.0, 0.0
-        s["actuator"], s["torque"], s["v_prev"] = state, holding, 0.0
+        s["actuator"], s["torque"], s["v_prev"], s["omega_prev"] = state, holding, 0.0, 0.0
         self.static_excitation = float(u)
         self.lean_deg = float(lean_deg)
         self.on_ground = True
