@@ -21,7 +21,8 @@ def register_envs() -> None:
     # with another time_limit or control_dt, pass max_episode_steps=round(time_limit /
     # control_dt), or -1 to leave the truncation to the env (agents.env_factory does).
     # reward_threshold: 95 % of the optimum's return from the default start, to the mm
-    # (optimal.rod's exact apex; the shipped squat reference); tests/test_env_inputs.py checks.
+    # (optimal.rod's exact apex; the shipped squat and model-C references);
+    # tests/test_env_inputs.py checks.
     if "RodJump-v0" not in registry:
         register(
             id="RodJump-v0",
@@ -41,6 +42,7 @@ def register_envs() -> None:
             id="AnkleJump-v0",
             entry_point="envs.ankle.env:AnkleJumpEnv",
             max_episode_steps=200,
+            reward_threshold=0.081,  # of the default model C
         )
 
 

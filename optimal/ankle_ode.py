@@ -84,9 +84,6 @@ def replay(p: Plant, excitation: np.ndarray, dt: float, lean_deg: float) -> OdeJ
     for k0, k1 in itertools.pairwise(bounds):
         u, t, t_end = float(excitation[k0]), k0 * dt, k1 * dt
         while t < t_end - 1e-15:
-            events += 1
-            if events > MAX_EVENTS:
-                raise RuntimeError(f"more than {MAX_EVENTS} contact events by t = {t:.4f} s")
             r = p.heel_down(y[1], y[3], p.torque(y[4], y[0] + y[1]))[1]
             if heel_down and r < -R_EPS_NM:
                 heel_down = False
@@ -98,6 +95,9 @@ def replay(p: Plant, excitation: np.ndarray, dt: float, lean_deg: float) -> OdeJ
                 continue
             if sol.t_events[0].size:  # lift-off
                 return OdeJump(p.jump_height(*y[:4]), t, heel_off_t, strikes)
+            events += 1
+            if events > MAX_EVENTS:
+                raise RuntimeError(f"more than {MAX_EVENTS} contact events by t = {t:.4f} s")
             if heel_down:
                 heel_down, heel_off_t = False, heel_off_t if heel_off_t is not None else t
             else:  # heel strike: w1 -> 0, theta2's generalised momentum kept

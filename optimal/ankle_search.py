@@ -27,7 +27,7 @@ from envs.ankle.simulator import AnkleSimulator
 NODES = 24
 T_MAX_S = 2.0
 OUT_DIR = Path("runs/ankle_search")
-STARTS = ("cold-0", "cold-1", "heel-drop", "fall-push", "warm")
+STARTS = ("cold-0", "cold-1", "heel-drop", "fall-push", "warm", "polish", "robust")
 FAIL = 0.5  # a run without a flight apex scores (highest H on the ground - standing) - FAIL
 
 
@@ -78,6 +78,13 @@ def start_point(name: str, model: str, rng: np.random.Generator) -> np.ndarray:
         return np.concatenate([levels, durations])
     if name == "fall-push":
         return np.concatenate([np.where(t < 0.95, 0.0, 1.0), durations])
+    if name in ("polish", "robust"):
+        done = [json.loads(p.read_text()) for p in OUT_DIR.glob(f"{model}-*.json")]
+        earlier = STARTS[: STARTS.index(name)]
+        best = max((r for r in done if r["start"] in earlier), key=lambda r: r["jump_height"])
+        ends = np.asarray(best["ends_s"])
+        widths = np.diff(np.concatenate([[0.0], ends])) / (T_MAX_S / NODES)
+        return np.concatenate([best["levels"], np.log(np.maximum(widths, 1e-6))])
     from optimal.reference import load_reference
 
     ref = load_reference("AnkleJump-v0", model)
@@ -91,8 +98,15 @@ def search(model: str, name: str, seed: int, max_evals: int, lean_deg: float = 1
 
     rng = np.random.default_rng(seed)
     sim = AnkleSimulator(model)
+    fine = AnkleSimulator(model, sim.physics_dt / 2) if name == "robust" else None
+
+    def score(x):
+        h = evaluate(sim, x, lean_deg)
+        return h if fine is None else min(h, evaluate(fine, x, lean_deg))
+
     x0 = start_point(name, model, rng)
-    sigma = 0.1 if name == "warm" else 0.3
+    sigma = {"warm": 0.1, "polish": 0.05, "robust": 0.03}.get(name, 0.3)
+    max_evals = {"polish": 2 * max_evals, "robust": max_evals // 2}.get(name, max_evals)
     opts = {
         "seed": seed + 1,
         "maxfevals": max_evals,
@@ -105,7 +119,7 @@ def search(model: str, name: str, seed: int, max_evals: int, lean_deg: float = 1
     t0 = time.time()
     while not es.stop():
         xs = es.ask()
-        es.tell(xs, [-evaluate(sim, np.asarray(x), lean_deg) for x in xs])
+        es.tell(xs, [-score(np.asarray(x)) for x in xs])
     best = np.asarray(es.result.xbest)
     height = evaluate(sim, best, lean_deg)
     levels, ends = decode(best)

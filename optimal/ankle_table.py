@@ -43,7 +43,7 @@ ROWS = [
     ("6", "L582", "B", "T0 curve", "a", 0.121, "inferred", ("t0_scale", (0.5, 1.0))),
     ("6", "L582", "B", "T0 curve", "c (nominal)", 0.134, "fitted", {}),
     ("6", "L582", "B", "T0 curve", "e", 0.141, "inferred", ("t0_scale", "A-e")),
-    ("7", "L546", "A", "tau", "high", 0.0741, "inferred", ("tau_s", (0.100, 0.125))),
+    ("7", "L546", "A", "tau", "high", 0.0741, "inferred", ("tau_s", (0.100, 0.400))),
     ("7", "L546", "A", "tau", "0.100 s (nominal)", 0.0762, "fitted", {}),
     ("7", "L546", "A", "tau", "low", 0.0855, "inferred", ("tau_s", (0.02, 0.100))),
     ("7", "L546", "A", "tau", "lower", 0.0939, "inferred", ("tau_s", (0.005, 0.100))),
@@ -62,15 +62,19 @@ ROWS = [
     ("10", "L654", "A", "l3", "x0.8", 0.0795, "assumed", {"body": {"l3_m": 0.888}}),
     ("11", "L872", "C", "b", "16000 N s/m (nominal)", 0.067, "given", {}),
     ("11", "L872", "C", "b", "8000 N s/m", 0.080, "given", {"actuator": {"damping_Nspm": 8000.0}}),
-    ("11", "L872", "C", "b", "24000 N s/m", NO_JUMP, "given", {"actuator": {"damping_Nspm": 24000.0}}),
+    ("11", "L872", "C", "b", "24000 N s/m", NO_JUMP, "given",
+     {"actuator": {"damping_Nspm": 24000.0}}),
     ("12", "L880", "C", "k_s", "30 1/m", 0.080, "given", {"actuator": {"stiffness_per_m": 30.0}}),
     ("12", "L880", "C", "k_s", "60 1/m (nominal)", 0.067, "given", {}),
     ("12", "L880", "C", "k_s", "90 1/m", 0.058, "given", {"actuator": {"stiffness_per_m": 90.0}}),
-    ("13", "L904", "C", "k_T0", "25 N m", 0.0715, "given", {"actuator": {"stiffness_offset_Nm": 25.0}}),
+    ("13", "L904", "C", "k_T0", "25 N m", 0.0715, "given",
+     {"actuator": {"stiffness_offset_Nm": 25.0}}),
     ("13", "L904", "C", "k_T0", "50 N m (nominal)", 0.0672, "given", {}),
-    ("13", "L904", "C", "k_T0", "75 N m", 0.0636, "given", {"actuator": {"stiffness_offset_Nm": 75.0}}),
+    ("13", "L904", "C", "k_T0", "75 N m", 0.0636, "given",
+     {"actuator": {"stiffness_offset_Nm": 75.0}}),
     ("15", "L928", "C", "T0 curve", "c (nominal)", 0.0670, "given", {}),
-    ("15", "L928", "C", "T0 curve", "h, g, f, i", 0.0835, "not given", None),
+    ("15", "L928", "C", "T0 curve", "h, g, f: 0.0835, 0.0882, 0.0883; i: no jump", None,
+     "not given", None),
 ]  # fmt: skip
 
 
@@ -90,14 +94,18 @@ def _key(row) -> str:
     return f"{row[0]}|{row[2]}|{row[4]}"
 
 
-def _infer(model: str, name: str, target: float, bracket) -> float:
-    """The value of actuator parameter ``name`` that gives P' = target (brentq)."""
+def _infer(model: str, name: str, target: float, bracket) -> float | None:
+    """The value of actuator parameter ``name`` in ``bracket`` that gives P' = target
+    (brentq), or None if no value there does."""
     from scipy.optimize import brentq
 
     def f(v):
         h = height(model, {"actuator": {name: v}})
         return (h if math.isfinite(h) else 0.0) - target
 
+    lo, hi = f(bracket[0]), f(bracket[1])
+    if lo * hi > 0:
+        return None
     return brentq(f, *bracket, xtol=1e-5)
 
 
@@ -114,7 +122,7 @@ def compute(cache: Path = CACHE) -> dict:
         key = _key(row)
         if key in done:
             continue
-        fig, line, model, varied, label, paper, how, changes = row
+        model, paper, how, changes = row[2], row[5], row[6], row[7]
         rec = {"paper": paper, "how": how}
         if changes is None:
             rec["ours"] = None
@@ -125,7 +133,9 @@ def compute(cache: Path = CACHE) -> dict:
             else:
                 value = _infer(model, name, paper, source)
             rec["inferred"] = value
-            rec["ours"] = height(model, {"actuator": {name: value}})
+            rec["ours"] = None if value is None else height(model, {"actuator": {name: value}})
+            if value is None:
+                rec["note"] = f"no {name} in {source} gives the paper's P'"
         else:
             rec["ours"] = height(model, changes)
         done[key] = rec
@@ -148,14 +158,16 @@ def print_table(cache: Path = CACHE) -> None:
         fig, line, model, varied, label, paper, how, _ = row
         rec = done[_key(row)]
         ours = rec["ours"]
-        if "inferred" in rec:
+        if rec.get("inferred") is not None:
             label = f"{label} ({rec['inferred']:.4g})"
+        if rec.get("note"):
+            how = rec["note"]
         diff = "-"
         if paper is not None and ours is not None and math.isfinite(ours):
             diff = f"{ours / paper - 1:+.1%}"
         elif paper is None and ours is not None:
             diff = "agrees" if not math.isfinite(ours) else "jumps"
-        note = "by construction" if how in ("fitted",) or (how == "inferred" and
-                                                          not isinstance(row[7][1], str)) else how  # fmt: skip
+        own = how == "inferred" and not isinstance(row[7][1], str)  # the inferring row itself
+        note = "by construction" if how == "fitted" or own else how
         print(f"| {fig} ({line}) | {model} | {varied} | {label} | {_fmt(paper)} | {_fmt(ours)} "
               f"| {diff} | {note} |")  # fmt: skip

@@ -1,4 +1,4 @@
-"""Benchmark: Jump-v0 env steps/s and real-time factor beside gymnasium's Hopper-v5.
+"""Benchmark: Jump-v0 and AnkleJump-v0 env steps/s and real-time factor beside Hopper-v5.
 
     python scripts/bench_jump.py [--seconds 10] [--baseline DIR [--rounds 3]]
 
@@ -137,12 +137,16 @@ def main() -> None:
     except Exception as exc:  # mujoco missing
         print(f"Hopper-v5 skipped: {exc}")
     rows.append(("Jump-v0", *steps_per_second("Jump-v0", args.seconds)))
+    for model in ("A", "B", "C"):
+        rate = steps_per_second("AnkleJump-v0", args.seconds, model=model)
+        rows.append((f"AnkleJump-v0 {model}", *rate))
     rows.append(("RodJump-v0", *steps_per_second("RodJump-v0", args.seconds)))
     ref = rows[0][1] if rows[0][0] == "Hopper-v5" else None
-    print(f"{'env':<12} {'steps/s':>10} {'real-time x':>12} {'vs Hopper':>10}")
+    print(f"load average {os.getloadavg()[0]:.2f} (others' jobs share the cores)")
+    print(f"{'env':<16} {'steps/s':>10} {'real-time x':>12} {'vs Hopper':>10}")
     for name, rate, rtf in rows:
         rel = f"{rate / ref:9.2f}x" if ref else "      n/a"
-        print(f"{name:<12} {rate:10.0f} {rtf:12.1f} {rel}")
+        print(f"{name:<16} {rate:10.0f} {rtf:12.1f} {rel}")
     env = gym.make("Jump-v0")
     t0 = time.perf_counter()
     n = 20

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Set up (or reuse) .venv and run the main job end to end:
 #   1. the rod jump under its exact optimal policy (simulated vs exact apex, plot, animation);
-#   2. the shipped Jump-v0 bang-bang optimum replayed (height, lift-off, GRF);
+#   2. the shipped Jump-v0 bang-bang optimum replayed (height, lift-off, GRF), and the
+#      AnkleJump-v0 optima (models A, B, C) replayed beside Zajac et al.'s three-phase answer;
 #   3. every pretrained agent evaluated against its optimum, with comparison reports;
 #   4. a short PPO training run on RodJump-v0 logged to TensorBoard (tensorboard --logdir runs).
 # Outputs go to runs/.
@@ -25,6 +26,7 @@ for posture in ("squat", "preferred", "deep"):
           f"{out['core_jump_height'] * 100:.2f} cm, env at 10 ms {out['env_jump_height'] * 100:.2f}"
           f" cm), lift-off {ref.lift_off_time:.3f} s, peak GRF {ref.peak_vertical_grf_bw:.2f} BW (10 ms mean)")
 PY
+python -m optimal.ankle --replay
 for d in agents/pretrained/*-*/; do
   [ -d "$d" ] || continue
   case "$d" in

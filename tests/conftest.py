@@ -91,8 +91,9 @@ def _jumper_jump(t: float) -> np.ndarray:
 
 
 def _ankle_jump(t: float) -> np.ndarray:
-    """Relax and fall forward for 0.9 s, then full excitation (tests/test_ankle.py)."""
-    return np.array([0.0 if t < 0.9 else 1.0], dtype=np.float32)
+    """Relax and fall forward for 1 s, then full excitation (model C jumps 7.4 cm; braking
+    earlier, at 0.8-0.95 s, stops the fall and it never leaves the ground)."""
+    return np.array([0.0 if t < 1.0 else 1.0], dtype=np.float32)
 
 
 ENV_CASES: dict[str, EnvCase] = {

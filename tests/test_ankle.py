@@ -39,9 +39,7 @@ def test_the_com_at_reset_is_zwl_app_a_com():
     sim = AnkleSimulator("A")
     sim.reset(0.0)
     assert sim.com[1] == pytest.approx(ZWL_BODY.standing_com_height_m, abs=1e-6)
-    assert sim.com[0] == pytest.approx(
-        -ZWL_BODY.a1_m * math.cos(math.radians(34.31)), abs=1e-6
-    )
+    assert sim.com[0] == pytest.approx(-ZWL_BODY.a1_m * math.cos(math.radians(34.31)), abs=1e-6)
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -112,3 +110,31 @@ def test_flight_is_ballistic_and_lift_off_interpolated():
     y, vy = out["com"][:done, 1][flying], out["com_velocity"][:done, 1][flying]
     h = y + np.maximum(vy, 0.0) ** 2 / (2 * GRAVITY)
     assert np.ptp(h[vy > 0]) < 1e-9  # H is constant in flight: no pymunk g dt^2 / 2 rise
+
+
+def test_a_piecewise_constant_excitation_is_averaged_exactly_per_step():
+    from optimal.ankle import per_step_mean
+
+    levels, ends = np.array([0.0, 1.0, 0.25, 1.0]), np.array([0.30013, 0.70007, 0.9, 2.0])
+    dt = 2.5e-4
+    u = per_step_mean(levels, ends, dt, round(2.0 / dt))
+    widths = np.diff(np.concatenate([[0.0], ends]))
+    assert u.sum() * dt == pytest.approx(float(levels @ widths), rel=1e-12)
+    assert u[0] == 0.0 and u[-1] == pytest.approx(1.0, abs=1e-9)
+    k = int(0.30013 // dt)
+    assert u[k] == pytest.approx((k * dt + dt - 0.30013) / dt)  # the switch's step
+
+
+def test_the_direct_search_height_is_continuous_in_a_switch_time():
+    """Switch times act exactly inside physics steps: no 1/dt staircase in the objective."""
+    from optimal.ankle_search import NODES, evaluate
+
+    sim = AnkleSimulator("B")
+    base = np.concatenate([np.where(np.arange(NODES) < 11, 0.0, 1.0), np.zeros(NODES)])
+    heights = []
+    for shift in np.linspace(0.0, 1e-3, 9):  # moves every switch by up to 4 physics steps
+        x = base.copy()
+        x[NODES] = math.log(1.0 + shift / (2.0 / NODES))
+        heights.append(evaluate(sim, x, 1.0))
+    steps = np.abs(np.diff(heights))
+    assert np.all(np.isfinite(heights)) and steps.max() < 3 * np.median(steps) + 1e-9

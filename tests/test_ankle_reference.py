@@ -11,7 +11,7 @@ import pytest
 
 from envs.ankle.params import MODELS
 from envs.ankle.simulator import AnkleSimulator
-from optimal.ankle import CALIBRATION_TARGETS, env_replay
+from optimal.ankle import CALIBRATION_TARGETS, ODE_TOLERANCE, env_replay
 from optimal.ankle_ode import replay as ode_replay
 from optimal.ankle_optimum import plant_for, three_phase_answers
 from optimal.reference import ReferenceNotFoundError, load_reference
@@ -31,7 +31,8 @@ def test_the_reference_replays_to_its_height(model):
     # What an agent acting every control step can do: the per-control-step excitation.
     env_h = env_replay(model, ref.excitation_control, ref.physics_dt)
     assert env_h == pytest.approx(ref.control_jump_height, rel=1e-9)
-    assert ref.control_jump_height <= ref.jump_height * (1 + 1e-3)
+    # held per control step it may score above the optimum by a physics-step artefact, no more
+    assert ref.control_jump_height <= ref.jump_height * (1 + ODE_TOLERANCE)
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -41,9 +42,16 @@ def test_the_shipped_optimum_is_the_best_known(model):
     # From the env's start (a 1 deg lean, a 2 s limit) the separatrix is approached, not
     # reached: the three-phase jump is within 1 % of ZWL's answer, or beaten.
     assert ref.jump_height >= 0.99 * zwl
+    # Every direct-search result is below the shipped one, or was rejected because the
+    # independent integration did not confirm its height (a physics-step artefact).
+    rejected = {r["start"] for r in ref.solver["rejected_for_the_ode"]}
     for rec in ref.solver["direct_search"]:
-        assert rec["jump_height"] <= ref.jump_height * (1 + 1e-9), rec["start"]
-    assert abs(ref.solver["ode_replay"]["relative_difference"]) < 1e-3
+        if rec["start"] not in rejected:
+            # (the search switches inside physics steps; the reference holds their mean)
+            assert rec["jump_height"] <= ref.jump_height * (1 + 1e-4), rec["start"]
+    for rec in ref.solver["rejected_for_the_ode"]:
+        assert abs(rec["jump_height"] / rec["ode_jump_height"] - 1) >= ODE_TOLERANCE
+    assert abs(ref.solver["ode_replay"]["relative_difference"]) < ODE_TOLERANCE
 
 
 def test_the_independent_integration_agrees_within_a_tenth_of_a_percent():

@@ -190,7 +190,7 @@ def test_a_rod_blow_up_ends_the_episode_with_a_reason():
     assert "angular velocity above" in info["failure"] and np.isfinite(r)
 
 
-@pytest.mark.parametrize("env_id", ["Jump-v0", "RodJump-v0"])
+@pytest.mark.parametrize("env_id", ["Jump-v0", "RodJump-v0", "AnkleJump-v0"])
 def test_the_registered_reward_threshold_is_95_percent_of_the_optimum(env_id):
     from optimal.reference import load_reference
     from optimal.rod import optimal_apex_height
@@ -200,6 +200,8 @@ def test_the_registered_reward_threshold_is_95_percent_of_the_optimum(env_id):
     u = env.unwrapped
     if env_id == "RodJump-v0":
         apex = optimal_apex_height(u.params, 0.0, 0.0)
+    elif env_id == "AnkleJump-v0":  # the default model, C
+        apex = load_reference(env_id, u.model).jump_height + u.sim.standing_com_height
     else:
         apex = load_reference("Jump-v0", "squat").jump_height + u.sim.standing_com_height
     best_return = apex - info["height_function"]

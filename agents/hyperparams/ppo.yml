@@ -70,7 +70,7 @@ Jump-v0:
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_ppo
   base_env: AnkleJump-v0
-  n_timesteps: 1000000    # ~200-step episodes; the issue allows a 30 min run
+  n_timesteps: 600000     # ~200-step episodes; ~20 min here (the issue allows 30)
   n_envs: 4
   policy: MlpPolicy
   n_steps: 512            # 4 x 512 = 2048 samples per update (zoo default)
