@@ -171,3 +171,9 @@ def print_table(cache: Path = CACHE) -> None:
         note = "by construction" if how == "fitted" or own else how
         print(f"| {fig} ({line}) | {model} | {varied} | {label} | {_fmt(paper)} | {_fmt(ours)} "
               f"| {diff} | {note} |")  # fmt: skip
+    c = separatrix_optimum(_plant("C", {}))
+    print(
+        f"\nModel C, nominal: heel-off -> lift-off {c.propulsion_s * 1e3:.0f} ms (paper about "
+        f"150-160 ms, L468-486); ankle {c.ankle_heel_off_deg:.1f} deg at heel-off -> "
+        f"{c.ankle_lift_off_deg:.1f} deg at lift-off (paper about 115 -> 140 deg, L494)"
+    )
