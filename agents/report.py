@@ -3,8 +3,9 @@
     python -m agents.evaluate RUN --report DIR
 
 For Jump-v0: excitations against the bang-bang reference like Pandy's Fig. 8, segment angles
-and ground reaction forces; for RodJump-v0: the torque against the exact optimum's; for both,
-a side-by-side stick-figure animation (GIF) of the policy and the optimum.
+and ground reaction forces; for AnkleJump-v0: the excitation against the shipped optimum's;
+for RodJump-v0: the torque against the exact optimum's; for all, a side-by-side stick-figure
+animation (GIF) of the policy and the optimum.
 """
 
 from __future__ import annotations
@@ -61,6 +62,8 @@ def write_report(
     opt_frames: list = []
     if env_id == "Jump-v0":
         lines += _jump_figures(plt, env, ep, t, act, grf, out, stem, opt_frames)
+    elif env_id == "AnkleJump-v0":
+        lines += _ankle_figures(plt, env, t, act, out, stem, opt_frames)
     else:
         lines += _rod_figures(plt, env, ep, t, act, out, stem, opt_frames)
     frames = ep["frames"]
@@ -143,6 +146,36 @@ def _jump_figures(plt, env, ep, t, act, grf, out: Path, stem: str, opt_frames: l
             break
     oenv.close()
     return lines
+
+
+def _ankle_figures(plt, env, t, act, out: Path, stem: str, opt_frames: list) -> list[str]:
+    """AnkleJump-v0: the excitation against the shipped optimum's per control step; the
+    optimum's frames through the env go to ``opt_frames``.  Returns the report's lines."""
+    from envs.ankle.env import AnkleJumpEnv
+    from optimal.reference import load_reference
+
+    u = env.unwrapped
+    ref = load_reference("AnkleJump-v0", u.model)
+    oenv = AnkleJumpEnv(model=u.model, physics_dt=ref.physics_dt, render_mode="rgb_array")
+    oenv.reset(seed=0)
+    for a in ref.excitation_control:
+        _, _, te, trc, _ = oenv.step([a])
+        opt_frames.append(oenv.render())
+        if te or trc:
+            break
+    oenv.close()
+    fig, ax = plt.subplots(figsize=(7, 3))
+    k = len(opt_frames)
+    ax.step(np.arange(k) * ref.control_dt, ref.excitation_control[:k], where="post",
+            color="0.6", label="optimum")  # fmt: skip
+    ax.step(t, act[:, 0], where="post", color="C3", label="policy")
+    ax.set_ylabel("excitation u")
+    ax.set_xlabel("time (s)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / f"{stem}_excitation.png", dpi=90)
+    plt.close(fig)
+    return [f"![excitation]({stem}_excitation.png)", ""]
 
 
 def _rod_figures(plt, env, ep, t, act, out: Path, stem: str, opt_frames: list) -> list[str]:
