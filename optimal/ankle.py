@@ -33,8 +33,8 @@ T_MAX_S = 2.0
 CALIBRATION_TARGETS = {"A": 0.0762, "B": 0.134}  # ZWL Fig. 5 (L526) and Fig. 6 (L582)
 # A candidate optimum ships only if the reduced-coordinate ODE (optimal.ankle_ode) gives its
 # excitation the same height within this: a heel grazing the floor scored 1.7 % above the
-# ODE (model A's polish); the calf-only countermovements differ from it by 0.1-0.6 % at the
-# 0.25 ms step (pymunk's first-order error in their fast foot motion; docs/ankle-jump.md).
+# ODE (model A's polish); the shipped calf-only countermovements differ from it by 0.005-0.5 %
+# at the 0.25 ms step (pymunk's first-order error in their fast foot motion; docs).
 ODE_TOLERANCE = 1e-2
 
 
@@ -92,7 +92,8 @@ def replay_figures(model: str, u: np.ndarray, dt: float) -> dict:
     return {
         "jump_height": sim.height_function() - sim.standing_com_height,
         "lift_off_time": sim.lift_off_time,
-        "heel_off_time": (on[-1] + 1) * dt if on.size else 0.0,
+        # the end of the first step with the heel off (the simulator's heel_off_time)
+        "heel_off_time": (on[-1] + 2) * dt if on.size else 0.0,
         "heel_returns": int(np.sum(flat[1:lift] & ~flat[: lift - 1])),
     }
 
@@ -133,6 +134,26 @@ def _three_phase(model, sim, p, sep, reuse: dict | None):
     return tuple(runs)
 
 
+def _best_control_step(model, p, searches, u_ctrl, dt, n_sub, rejected) -> np.ndarray:
+    """The best excitation per control step: the three-phase policy's held run, or a search
+    record's mean over each control step that the ODE confirms (``ODE_TOLERANCE``)."""
+    best, best_h = u_ctrl, env_replay(model, u_ctrl, dt)
+    n = round(T_MAX_S / dt)
+    for rec in searches:
+        u = per_step_mean(rec["levels"], rec["ends_s"], dt, n)
+        u = u[: (n // n_sub) * n_sub].reshape(-1, n_sub).mean(axis=1)
+        h = env_replay(model, u, dt)
+        if h <= best_h:
+            continue
+        check = ode_replay(p, np.repeat(u, n_sub), dt, LEAN_DEG).jump_height
+        if abs(h / check - 1.0) < ODE_TOLERANCE:
+            best, best_h = u, h
+        else:
+            rejected.append({"start": f"{rec['start']}, held per control step",
+                             "jump_height": h, "ode_jump_height": check})  # fmt: skip
+    return best
+
+
 def solve(model: str, reuse: bool = False) -> AnkleReference:
     """Solve (or, with ``reuse``, re-run the shipped three-phase parameters), merge the direct
     search's records, and write the reference of the best jump known."""
@@ -165,19 +186,8 @@ def solve(model: str, reuse: bool = False) -> AnkleReference:
             rejected.append({"start": rec["start"], "jump_height": h, "ode_jump_height": check})
             continue
         u_phys, method = u_search, f"direct search (optimal.ankle_search, start {rec['start']})"
-        u_s_ctrl = u_search[: (n // n_sub) * n_sub].reshape(-1, n_sub).mean(axis=1)
-        if env_replay(model, u_s_ctrl, dt) > env_replay(model, u_ctrl, dt):
-            u_ctrl = u_s_ctrl
         break
-    held = np.repeat(u_ctrl, n_sub)
-    h_held = replay_figures(model, held, dt)["jump_height"]
-    if h_held > replay_figures(model, u_phys, dt)["jump_height"]:
-        check = ode_replay(p, held, dt, LEAN_DEG).jump_height
-        if abs(h_held / check - 1.0) < ODE_TOLERANCE:  # held per control step, it is the best
-            u_phys, method = held, method + ", held per control step"
-        else:  # the control-step excitation scores above the ODE: not shipped as the optimum
-            rejected.append({"start": "held per control step", "jump_height": h_held,
-                             "ode_jump_height": check})  # fmt: skip
+    u_ctrl = _best_control_step(model, p, searches, u_ctrl, dt, n_sub, rejected)
     fig = replay_figures(model, u_phys, dt)
     lift = round(fig["lift_off_time"] / dt) + 2
     u_phys = u_phys[: min(len(u_phys), lift + round(0.5 / dt))]  # to lift-off and beyond

@@ -90,6 +90,8 @@ def replay(p: Plant, excitation: np.ndarray, dt: float, lean_deg: float) -> OdeJ
                 heel_off_t = heel_off_t if heel_off_t is not None else t
             sol = solve_ivp(_rhs(p, u, heel_down), (t, t_end), y, "DOP853",
                             events=_events(p, u, heel_down), rtol=RTOL, atol=ATOL)  # fmt: skip
+            if sol.status < 0:
+                raise RuntimeError(f"solve_ivp failed at t = {sol.t[-1]:.4f} s: {sol.message}")
             t, y = sol.t[-1], sol.y[:, -1].copy()
             if sol.status != 1:
                 continue

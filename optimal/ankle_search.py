@@ -107,6 +107,8 @@ def search(model: str, name: str, seed: int, max_evals: int, lean_deg: float = 1
     x0 = start_point(name, model, rng)
     sigma = {"warm": 0.1, "polish": 0.05, "robust": 0.03}.get(name, 0.3)
     max_evals = {"polish": 2 * max_evals, "robust": max_evals // 2}.get(name, max_evals)
+    # No flat-fitness or stagnation stop (plateaus of clipped levels); CMA-ES's other stop rules
+    # still end a start early once it has converged.
     opts = {
         "seed": seed + 1,
         "maxfevals": max_evals,
@@ -114,13 +116,15 @@ def search(model: str, name: str, seed: int, max_evals: int, lean_deg: float = 1
         "tolfun": 1e-12,
         "tolflatfitness": 10**6,
         "tolstagnation": 10**6,
-    }  # run the whole budget
+    }
     es = cma.CMAEvolutionStrategy(x0, sigma, opts)
     t0 = time.time()
     while not es.stop():
         xs = es.ask()
         es.tell(xs, [-score(np.asarray(x)) for x in xs])
     best = np.asarray(es.result.xbest)
+    if score(x0) > score(best):  # CMA-ES never evaluates its mean: a polish keeps its start
+        best = x0
     height = evaluate(sim, best, lean_deg)
     levels, ends = decode(best)
     return {

@@ -83,7 +83,7 @@ class AnkleJumpEnv(gym.Env):
     torque can start the forward fall of ZWL's optimal phase I (T >= 0 only rotates the body
     backward there), hence the lean.  ``reset(options={"lean_deg": x})`` sets it (0 <= x < 7.6,
     the balance point); ``reset_noise_scale`` (deg, default 0) adds uniform noise to it from the
-    env's seeded generator.
+    env's seeded generator, clipped to that range.
 
     ## Episode End
 
@@ -187,8 +187,10 @@ class AnkleJumpEnv(gym.Env):
         self._done = True
         opts = check_options(options, {"lean_deg": self.lean_deg})
         lean = self._check_lean(opts["lean_deg"])
-        if self.reset_noise_scale > 0:
-            lean = self._check_lean(lean + self.np_random.uniform(-1, 1) * self.reset_noise_scale)
+        if self.reset_noise_scale > 0:  # kept inside [0, balance point): the COM over the foot
+            noisy = lean + self.np_random.uniform(-1, 1) * self.reset_noise_scale
+            limit = 90.0 - self.sim.body_params.balance_theta2_deg
+            lean = float(np.clip(noisy, 0.0, np.nextafter(limit, 0.0)))
         self.static_excitation = self.sim.reset(lean)
         self._reset_lean, self._actions, self._steps = lean, [], 0
         self._h_start = self._h_prev = self.sim.height_function()

@@ -159,12 +159,12 @@ def record_sample(samples, k, s, u):
 def _step_actuator(s, u0, u1, ts, dt, a):
     """Advance the torque model over the step; returns the torque applied during it.
 
-    Chipmunk moves the angles over a step with the step's end rate (symplectic Euler), so
-    the torque model sees that rate, predicted from the last two (2 w_k - w_(k-1)), and the
-    ankle angle at the step's midpoint; the torque applied is the model's at the midpoint.
-    The height still converges at first order (pymunk's step is first order), but every model
-    is then within 0.1 % of the ODE at 0.25 ms; with the start-of-step angle model A was
-    0.18 % off there (the steep T0(theta) read one step late; docs/ankle-jump.md)."""
+    The torque model sees a rate extrapolated from the last two (2 w_k - w_(k-1)) and the
+    ankle angle half a step ahead along it; the torque applied is the model's at the step's
+    midpoint.  This scheme was chosen by measurement among three (docs/ankle-jump.md): the
+    height converges at first order in every one (pymunk's step is first order), and with it
+    every model's three-phase jump is within 0.1 % of the ODE at 0.25 ms; with the start-of-
+    step angle model A was 0.18 % off there (the steep T0(theta) read late)."""
     theta, omega = ankle_angle(s.bodies)
     rate = 2.0 * omega - s.omega_prev
     s.omega_prev = omega
