@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.ankle.params import MODELS, ZWL_ACTUATOR, AnkleActuator
+from envs.ankle.params import MODELS, ZWL_ACTUATOR
 from envs.ankle.simulator import AnkleSimulator
 from optimal.ankle_ode import replay as ode_replay
 from optimal.ankle_optimum import env_optimum, plant_for, three_phase_answers
@@ -286,11 +286,6 @@ def main(argv: list[str] | None = None) -> int:
         for path in draw_all(Path("runs/reports")):
             print(path)
     return 0
-
-
-def actuator_variant(**changes) -> AnkleActuator:
-    """ZWL's nominal plantarflexor with ``changes`` applied."""
-    return dataclasses.replace(ZWL_ACTUATOR, **changes)
 
 
 if __name__ == "__main__":

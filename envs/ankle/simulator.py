@@ -39,7 +39,7 @@ from envs.ground.contact import (
     read_momentum,
     toe_pin,
 )
-from envs.ground.lift_off import pin_release
+from envs.ground.lift_off import give_back, pin_release
 
 # Chosen by the convergence study (scripts/ankle_convergence.py, docs/ankle-jump.md): at
 # 0.25 ms the three-phase optimum's height is within 0.1 % of the reduced-coordinate ODE's
@@ -311,9 +311,7 @@ class AnkleSimulator:
         interpolated zero crossing of the reaction is given back."""
         t_end = self.time
         r = pin_release(self.grf, self._state["grf_prev"][0], self.physics_dt, self.total_mass)
-        for b, cbody in zip(self.bodies, self._chip["bodies"][0], strict=True):
-            p, v = b.position, b.velocity
-            chipmunk.set_body_state(int(cbody), p.x + r.dx, p.y + r.dy, v.x + r.dvx, v.y + r.dvy)
+        give_back(r, self.bodies, self._chip["bodies"][0])
         self.space.remove(self.toe_pin, self.heel_stop)
         self.on_ground = False
         self.lift_off_time = t_end - r.tau

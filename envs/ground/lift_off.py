@@ -49,3 +49,13 @@ def pin_release(grf: np.ndarray, grf_prev: np.ndarray, dt: float, mass: float) -
     moment_y = slope * tau**3 / 6.0
     moment_x = f1 * 0.5 * tau**2 + slope_x * (0.25 * dt * tau**2 - tau**3 / 3.0)
     return PinRelease(tau, -moment_x / mass, -moment_y / mass, -impulse_x / mass, -impulse_y / mass)
+
+
+def give_back(release: PinRelease, bodies, cbodies) -> None:
+    """Apply ``release`` to every body (pymunk ``bodies``, Chipmunk addresses ``cbodies``)."""
+    from envs.ground.chipmunk import set_body_state
+
+    r = release
+    for b, cbody in zip(bodies, cbodies, strict=True):
+        p, v = b.position, b.velocity
+        set_body_state(int(cbody), p.x + r.dx, p.y + r.dy, v.x + r.dvx, v.y + r.dvy)

@@ -24,7 +24,7 @@ import numpy as np
 from envs.constants import GRAVITY
 from envs.ground import chipmunk
 from envs.ground.chipmunk import ANGLE, OMEGA
-from envs.ground.lift_off import pin_release
+from envs.ground.lift_off import give_back, pin_release
 from envs.jumper import kernel
 from envs.jumper.body import (
     PANDY_BODY,
@@ -414,9 +414,7 @@ class JumperSimulator:
         (``envs.ground.lift_off``)."""
         t_end = self.time
         r = pin_release(self.grf, self._state["grf_prev"][0], self.physics_dt, self.total_mass)
-        for b, cbody in zip(self.bodies, self._chip["bodies"][0], strict=True):
-            p, v = b.position, b.velocity
-            chipmunk.set_body_state(int(cbody), p.x + r.dx, p.y + r.dy, v.x + r.dvx, v.y + r.dvy)
+        give_back(r, self.bodies, self._chip["bodies"][0])
         self.space.remove(self.toe_pin, self.heel_stop)
         self.on_ground = False
         self.lift_off_time = t_end - r.tau
