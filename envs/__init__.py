@@ -34,6 +34,7 @@ def register_envs() -> None:
         register(
             id="Jump-v0",
             entry_point="envs.jumper.env:JumpEnv",
+            vector_entry_point="envs.jumper.vector:JumpVectorEnv",
             max_episode_steps=200,
             reward_threshold=0.601,
         )
@@ -41,6 +42,7 @@ def register_envs() -> None:
         register(
             id="AnkleJump-v0",
             entry_point="envs.ankle.env:AnkleJumpEnv",
+            vector_entry_point="envs.ankle.vector:AnkleJumpVectorEnv",
             max_episode_steps=200,
             reward_threshold=0.081,  # of the default model C
         )

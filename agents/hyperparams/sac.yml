@@ -73,7 +73,7 @@ Jump-v0:
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_sac
   base_env: AnkleJump-v0
-  n_timesteps: 150000     # SAC at ~100 steps/s here: a run fits the issue's 30 min
+  n_timesteps: 150000     # at one gradient step per two env steps, ~15 min here
   n_envs: 1
   policy: MlpPolicy
   learning_rate: 3.0e-4   # zoo Hopper-v3
@@ -86,10 +86,11 @@ AnkleJump-v0-A: &ankle_sac
   time_feature: true
   replay_buffer_kwargs: {handle_timeout_termination: false}
   tau: 0.005
-  train_freq: 1
+  train_freq: 2           # one gradient step per two env steps, as Jump-v0's SAC
   gradient_steps: 1
   learning_starts: 5000
   ent_coef: auto
+  n_steps: 5              # 5-step returns, as Jump-v0's SAC: ~200-step undiscounted episodes
   normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
     net_arch: [64, 64]

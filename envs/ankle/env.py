@@ -202,12 +202,24 @@ class AnkleJumpEnv(gym.Env):
         return self._obs(), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        u = self._control(action)
+        self.sim.run(u, n_steps=self.n_substeps)
+        return self._conclude_step(u)
+
+    # The two halves of a step around its physics, which the vector env (envs.ankle.vector)
+    # runs for all its jumpers in one call.
+    def _control(self, action: Any) -> float:
+        """The checked, clipped excitation of a step (no side effects)."""
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        u = float(np.clip(check_action(action, self.action_space.shape), 0.0, 1.0)[0])
+        return float(np.clip(check_action(action, self.action_space.shape), 0.0, 1.0)[0])
+
+    def _conclude_step(self, u: float) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """The step's observation, reward, ends and info, once its physics has run under the
+        excitation ``u`` (logged for pickling)."""
         self._actions.append(u)
         sim = self.sim
-        end = self._advance(u)
+        end = self._episode_end()
         self._steps += 1
         terminated = end is not None
         truncated = (not terminated) and self._steps >= self.max_steps
@@ -302,12 +314,11 @@ class AnkleJumpEnv(gym.Env):
         if self._reset_lean is not None:
             self.sim.reset(self._reset_lean)
             for u in self._actions:
-                self._advance(u)
+                self.sim.run(u, n_steps=self.n_substeps)
 
-    def _advance(self, u: float) -> str | None:
-        """Run the physics steps of one control step; why the episode ended, or None."""
+    def _episode_end(self) -> str | None:
+        """Why the episode ended with the physics of this step, or None."""
         sim = self.sim
-        sim.run(u, n_steps=self.n_substeps)
         if sim.failure is not None:
             return "failure"
         if sim.at_apex():

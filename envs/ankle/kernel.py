@@ -22,6 +22,7 @@ from envs.ground.chipmunk import (
     OMEGA,
     X,
     Y,
+    batch_view,
     cp_body_set_torque,
     cp_space_each_body,
     cp_space_step,
@@ -216,3 +217,22 @@ def run_kernel(n_steps, u0s, u1s, tss, on_ground, chip, batch_count, batch, mode
         if event != Event.RAN:
             return k + 1, event
     return n_steps, Event.RAN
+
+
+@njit(cache=True)
+def run_batch(n_steps, active, us, no_switch, on_ground, chips, batch_addresses, batch_rows,
+              count_addresses, model, states, act, samples, taken, events):  # fmt: skip
+    """:func:`run_kernel` for each simulator ``i`` with ``active[i]``, in one call, on row
+    ``i`` of each stacked argument (``envs.ankle.batch``): each steps exactly as alone.
+    ``us`` (n,) holds each one's excitation; ``taken``/``events`` receive the results."""
+    for i in range(active.shape[0]):
+        if not active[i]:
+            taken[i] = 0
+            events[i] = Event.RAN
+            continue
+        batch, count = batch_view(batch_addresses[i], batch_rows[i], count_addresses[i])
+        u = us[i : i + 1]
+        taken[i], events[i] = run_kernel(
+            n_steps, u, u, no_switch, on_ground[i], chips[i : i + 1], count, batch, model,
+            states[i : i + 1], act, samples,
+        )  # fmt: skip

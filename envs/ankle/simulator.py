@@ -103,9 +103,7 @@ class AnkleSimulator:
         self.total_mass = body.total_mass_kg
         self.standing_com_height = body.standing_com_height_m
         self._state = np.zeros(1, dtype=STATE_DTYPE)
-        s = self._state
-        self.body_records = s["bodies"][0]  # per body: ANGLE, X, Y, VX, VY, OMEGA (views)
-        self.com, self.com_velocity, self.grf = s["com"][0], s["com_velocity"][0], s["grf"][0]
+        self._view_state()
         self.space = new_space(SOLVER_ITERATIONS)
         self.bodies = [
             pymunk.Body(body.m1_kg, body.i1_kgm2),
@@ -117,6 +115,20 @@ class AnkleSimulator:
         self._no_switch = np.full(1, self.physics_dt)
         self.record_log = True
         self.reset(lean_deg)
+
+    def _view_state(self) -> None:
+        s = self._state
+        self.body_records = s["bodies"][0]  # per body: ANGLE, X, Y, VX, VY, OMEGA (views)
+        self.com, self.com_velocity, self.grf = s["com"][0], s["com_velocity"][0], s["grf"][0]
+
+    def use_storage(self, state: np.ndarray) -> None:
+        """Keep the state in the caller's (1,) ``STATE_DTYPE`` view from now on (its current
+        values copied in): a row of ``envs.ankle.batch``'s stacked states."""
+        if state.shape != (1,) or state.dtype != STATE_DTYPE:
+            raise ValueError("use_storage needs a (1,) STATE_DTYPE view")
+        state[...] = self._state
+        self._state = state
+        self._view_state()
 
     def _model_record(self) -> np.ndarray:
         b, m = self.body_params, np.zeros(1, dtype=MODEL_DTYPE)
@@ -294,17 +306,21 @@ class AnkleSimulator:
                 _NO_SAMPLES if out is None else out[done:],
             )  # fmt: skip
             done += taken
-            if event == Event.LIFT_OFF:
-                self._lift_off()
-                if out is not None:
-                    kernel.record_sample(
-                        out, done - 1, self._state[0], u0[done - 1 if per_step else 0]
-                    )
-                continue
-            self.failure = _FAILURES.get(event)
-            if event != Event.RAN:
+            go_on = self.after_kernel(event)
+            if event == Event.LIFT_OFF and out is not None:
+                kernel.record_sample(out, done - 1, self._state[0], u0[done - 1 if per_step else 0])
+            if not go_on:
                 break
         return done
+
+    def after_kernel(self, event: int) -> bool:
+        """Act on the event a kernel call ended with (lift-off: leave the ground; a failure:
+        record its reason); whether stepping may go on (only after a lift-off)."""
+        if event == Event.LIFT_OFF:
+            self._lift_off()
+            return True
+        self.failure = _FAILURES.get(event)
+        return False
 
     def _lift_off(self) -> None:
         """Leave the ground (``envs.ground.lift_off``): the pin's pull after the

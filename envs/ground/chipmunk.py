@@ -22,7 +22,9 @@ import functools
 import numpy as np
 import pymunk
 import pymunk.batch
-from numba import njit, types
+from numba import carray, njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 from pymunk._chipmunk_cffi import ffi, lib
 
 if ffi.sizeof("void *") != 8:  # the declarations below pass pointers as 64-bit ints
@@ -164,6 +166,32 @@ class BodyBatch:
             raw = ffi.buffer(self._array.arr, 8 * n)
             self.values = np.frombuffer(raw, dtype=np.float64).reshape(-1, N_BODY_COLUMNS)
         return self.values
+
+    def addresses(self) -> tuple[int, int, int]:
+        """(address of :attr:`values`, its rows, address of :attr:`count`), for
+        :func:`batch_view`; valid until the next :meth:`fill` in Python."""
+        return self.values.ctypes.data, self.values.shape[0], self.count.ctypes.data
+
+
+@intrinsic
+def _void_pointer(typingctx, address):
+    """An integer address as a ``void *`` (for :func:`batch_view`)."""
+    sig = types.voidptr(address)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+
+    return sig, codegen
+
+
+@njit(cache=True)
+def batch_view(values_address, n_rows, count_address):
+    """The (n_rows, 6) body records and the (1,) fill counter of a :class:`BodyBatch`, viewed
+    in compiled code from their addresses (:meth:`BodyBatch.addresses`): how a kernel over many
+    simulators reaches each one's batch, whose memory pymunk owns."""
+    values = carray(_void_pointer(values_address), (n_rows, N_BODY_COLUMNS), np.float64)
+    count = carray(_void_pointer(count_address), (1,), np.int32)
+    return values, count
 
 
 @njit(cache=True)

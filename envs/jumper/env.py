@@ -250,13 +250,25 @@ class JumpEnv(gym.Env):
         return self._obs(), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        u = self._control(action)
+        self.sim.run(u, n_steps=self.n_substeps)  # stops early at the apex, a collapse, a failure
+        return self._conclude_step(u)
+
+    # The two halves of a step around its physics, which the vector env (envs.jumper.vector)
+    # runs for all its jumpers in one call.
+    def _control(self, action: Any) -> np.ndarray:
+        """The checked, clipped excitations (8,) of a step (no side effects)."""
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        u = np.clip(check_action(action, self.action_space.shape), 0.0, 1.0)
+        return np.clip(check_action(action, self.action_space.shape), 0.0, 1.0)
+
+    def _conclude_step(self, u: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """The step's observation, reward, ends and info, once its physics has run under the
+        excitations ``u`` (logged for pickling)."""
         self._u = u
         self._actions.append(u)
         sim = self.sim
-        end = self._advance(u)
+        end = self._episode_end()
         self._steps += 1
         terminated = end is not None
         truncated = (not terminated) and self._steps >= self.max_steps
@@ -346,12 +358,11 @@ class JumpEnv(gym.Env):
         if self._reset_q is not None:
             self.sim.reset(self._reset_q)
             for u in self._actions:
-                self._advance(u)
+                self.sim.run(u, n_steps=self.n_substeps)
 
-    def _advance(self, u: np.ndarray) -> str | None:
-        """Run the physics steps of one control step; why the episode ended, or None."""
+    def _episode_end(self) -> str | None:
+        """Why the episode ended with the physics of this step, or None."""
         sim = self.sim
-        sim.run(u, n_steps=self.n_substeps)  # stops early at the apex, a collapse, a failure
         if sim.failure is not None:
             return "failure"
         if sim.at_apex():

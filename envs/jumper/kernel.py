@@ -36,6 +36,7 @@ from envs.ground.chipmunk import (
     OMEGA,
     X,
     Y,
+    batch_view,
     cp_body_set_torque,
     cp_space_each_body,
     cp_space_step,
@@ -236,3 +237,59 @@ def run_kernel(
         if event != Event.RAN:
             return k + 1, event
     return n_steps, Event.RAN
+
+
+@njit(cache=True)
+def run_batch(
+    n_steps,
+    active,
+    us,
+    no_switch,
+    on_ground,
+    chips,
+    batch_addresses,
+    batch_rows,
+    count_addresses,
+    model,
+    states,
+    mstates,
+    mtable,
+    mscalars,
+    mgeometry,
+    mouts,
+    passive,
+    samples,
+    taken,
+    events,
+):
+    """:func:`run_kernel` for each simulator ``i`` with ``active[i]``, in one call: the same
+    code on row ``i`` of each stacked argument (``envs.jumper.batch``), so each simulator steps
+    exactly as it would alone.  ``us`` (n, 8) holds each one's excitations for all its steps;
+    its batch reader is reached through addresses (``envs.ground.chipmunk.batch_view``);
+    ``taken[i]`` and ``events[i]`` receive what ``run_kernel`` returned."""
+    for i in range(active.shape[0]):
+        if not active[i]:
+            taken[i] = 0
+            events[i] = Event.RAN
+            continue
+        batch, count = batch_view(batch_addresses[i], batch_rows[i], count_addresses[i])
+        u = us[i : i + 1]
+        taken[i], events[i] = run_kernel(
+            n_steps,
+            u,
+            u,
+            no_switch,
+            on_ground[i],
+            chips[i : i + 1],
+            count,
+            batch,
+            model,
+            states[i : i + 1],
+            mstates[i],
+            mtable,
+            mscalars,
+            mgeometry,
+            mouts[i : i + 1],
+            passive,
+            samples,
+        )

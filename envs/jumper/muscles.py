@@ -205,12 +205,25 @@ class MuscleSet:
         self.scalars = params.kernel_scalars()
         self.geometry = geometry_table()
         self.outputs = np.zeros(1, dtype=MUSCLE_OUTPUT_DTYPE)
-        self.l_mt = self.outputs["l_mt"][0]
-        self.R = self.outputs["R"][0]
-        self.tendon_force = self.outputs["tendon_force"][0]
-        self.moments = self.outputs["moments"][0]
         self.state = np.zeros((2, N_MUSCLES))
+        self._view_outputs()
         self.init_isometric(np.radians([124.0, 180.0, 180.0]), np.full(N_MUSCLES, params.a_min))
+
+    def _view_outputs(self) -> None:
+        o = self.outputs
+        self.l_mt, self.R = o["l_mt"][0], o["R"][0]
+        self.tendon_force, self.moments = o["tendon_force"][0], o["moments"][0]
+
+    def use_storage(self, state: np.ndarray, outputs: np.ndarray) -> None:
+        """Keep the state and outputs in the caller's arrays from now on (their current values
+        copied in): ``state`` (2, 8) float64 and ``outputs`` a (1,) ``MUSCLE_OUTPUT_DTYPE``
+        view, e.g. rows of the stacked arrays of ``envs.jumper.batch``."""
+        if state.shape != self.state.shape or outputs.dtype != MUSCLE_OUTPUT_DTYPE:
+            raise ValueError("use_storage needs a (2, 8) state and a MUSCLE_OUTPUT_DTYPE record")
+        state[...] = self.state
+        outputs[...] = self.outputs
+        self.state, self.outputs = state, outputs
+        self._view_outputs()
 
     def init_isometric(self, q: np.ndarray, activation: np.ndarray | float) -> None:
         """Set the state to isometric equilibrium (v_CE = 0) at joint angles ``q`` (rad).

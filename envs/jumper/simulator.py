@@ -120,11 +120,7 @@ class JumperSimulator:
         self.total_mass = float(self._model["total_mass"][0])
         self.standing_com_height = standing_com_height(body)
         self._state = np.zeros(1, dtype=BODY_STATE_DTYPE)
-        s = self._state
-        self.body_records = s["bodies"][0]  # per segment: ANGLE, X, Y, VX, VY, OMEGA
-        self.com = s["com"][0]
-        self.com_velocity = s["com_velocity"][0]
-        self.grf = s["grf"][0]
+        self._view_state()
         self._no_switch = np.full((1, N_MUSCLES), self.physics_dt)  # t_switch: no switch
         self._static_cache: dict[bytes, object] = {}
         self.space, self.bodies = build_space(body)
@@ -132,6 +128,26 @@ class JumperSimulator:
         self._chip = chipmunk.handles(self.space, self.bodies, self._batch)
         self.record_log = True  # keep step inputs so that pickling can replay them
         self.reset(posture_angles(initial_posture))
+
+    def _view_state(self) -> None:
+        s = self._state
+        self.body_records = s["bodies"][0]  # per segment: ANGLE, X, Y, VX, VY, OMEGA
+        self.com = s["com"][0]
+        self.com_velocity = s["com_velocity"][0]
+        self.grf = s["grf"][0]
+
+    def use_storage(
+        self, state: np.ndarray, muscle_state: np.ndarray, muscle_outputs: np.ndarray
+    ) -> None:
+        """Keep the body state (a (1,) ``BODY_STATE_DTYPE`` view) and the muscles' state and
+        outputs (``MuscleSet.use_storage``) in the caller's arrays from now on, their current
+        values copied in: the rows of ``envs.jumper.batch``'s stacked arrays."""
+        if state.shape != (1,) or state.dtype != BODY_STATE_DTYPE:
+            raise ValueError("use_storage needs a (1,) BODY_STATE_DTYPE view for the state")
+        state[...] = self._state
+        self._state = state
+        self._view_state()
+        self.muscles.use_storage(muscle_state, muscle_outputs)
 
     # ------------------------------------------------------------ set-up
     def reset(self, joint_angles_rad: np.ndarray) -> np.ndarray:
@@ -372,22 +388,22 @@ class JumperSimulator:
                 _NO_SAMPLES if out is None else out[done:],
             )
             done += taken
-            if event == Event.LIFT_OFF:
-                self._lift_off()
-                if out is not None:  # the lift-off step's sample as corrected
-                    kernel.record_sample(
-                        out,
-                        done - 1,
-                        self._state,
-                        ms.state,
-                        ms.outputs,
-                        u0[done - 1 if per_step else 0],
-                    )
-                continue
-            self.failure = _FAILURES.get(event)
-            if event != Event.RAN:
+            go_on = self.after_kernel(event)
+            if event == Event.LIFT_OFF and out is not None:  # the step's sample as corrected
+                row = done - 1 if per_step else 0
+                kernel.record_sample(out, done - 1, self._state, ms.state, ms.outputs, u0[row])
+            if not go_on:
                 break
         return done
+
+    def after_kernel(self, event: int) -> bool:
+        """Act on the event a kernel call ended with (lift-off: leave the ground; a failure:
+        record its reason); whether stepping may go on (only after a lift-off)."""
+        if event == Event.LIFT_OFF:
+            self._lift_off()
+            return True
+        self.failure = _FAILURES.get(event)
+        return False
 
     def _inputs(self, u_before, u_after, t_switch, n_steps):
         """The excitation inputs as float arrays of (1, 8) or (n_steps, 8); checked."""
