@@ -31,6 +31,7 @@ NON_ALGO_KEYS = (
     "action_map",
     "best_model_metric",
     "save_replay_buffer",
+    "vec_env",
 )
 # Algorithm keywords that must be plain numbers (SB3 would fail on them only while training).
 _REAL_KEYS = ("gamma", "gae_lambda", "tau", "vf_coef", "max_grad_norm")

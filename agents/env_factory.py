@@ -37,7 +37,7 @@ def make_env(
         # policies are centred on 0), the env's [0, 1] excitations/torques being the affine
         # image, so a fresh policy pushes at 50 %.
         env = agent_view(env, use_time_feature, action_map)
-        env = Monitor(env, info_keywords=("height", "fraction_of_optimal"))
+        env = Monitor(env, info_keywords=MONITOR_KEYWORDS)
         env.reset(seed=seed + rank)
         env.action_space.seed(seed + rank)
         return env
@@ -45,9 +45,39 @@ def make_env(
     return _init
 
 
-def make_vec_env(env_id: str, env_kwargs: dict, n_envs: int, seed: int, **wrappers):
-    """``n_envs`` of :func:`make_env` (ranks 0 .. n_envs - 1) in SB3's DummyVecEnv;
-    ``wrappers`` are make_env's keywords."""
+VEC_ENVS = ("dummy", "native")
+MONITOR_KEYWORDS = ("height", "fraction_of_optimal")  # SB3's Monitor info_keywords
+
+
+def make_vec_env(
+    env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str = "dummy", **wrappers
+):
+    """``n_envs`` of :func:`make_env` (ranks 0 .. n_envs - 1) in SB3's DummyVecEnv, or with
+    ``vec_env="native"`` the env's native vector env (``agents.native_vec``: the same
+    trajectories, the physics of all sub-envs in one call); ``wrappers`` are make_env's
+    keywords (the start wrappers exist for single envs only)."""
+    if vec_env not in VEC_ENVS:
+        raise ValueError(f"vec_env must be one of {VEC_ENVS}, got {vec_env!r}")
+    if vec_env == "native":
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        from agents.native_vec import NativeVecEnv, has_native_vector_env
+
+        if not has_native_vector_env(env_id):
+            raise ValueError(f"vec_env 'native': {env_id} has no native vector env")
+        starts = [k for k in ("exploring_starts", "passive_starts", "start_angle_cycle")
+                  if wrappers.get(k)]  # fmt: skip
+        if starts:
+            raise ValueError(f"vec_env 'native' takes no start wrappers; the config sets {starts}")
+        venv = NativeVecEnv(
+            env_id,
+            env_kwargs,
+            n_envs,
+            seed,
+            use_time_feature=wrappers.get("use_time_feature", False),
+            action_map=wrappers.get("action_map", "affine"),
+        )
+        return VecMonitor(venv, info_keywords=MONITOR_KEYWORDS)
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     return DummyVecEnv([make_env(env_id, env_kwargs, seed, i, **wrappers) for i in range(n_envs)])

@@ -55,24 +55,23 @@ def _ankle_optimum(env: AnkleJumpEnv, lean_deg: float) -> float | None:
     return ref.jump_height if same and env.physics_dt == ref.physics_dt else None
 
 
-class ScoreWrapper(gym.Wrapper):
-    """Adds ``height``, ``optimal_height``, ``fraction_of_optimal`` to the last step's info.
-
-    ``height`` is the quantity the optimum is stated in: the apex gain (m) for the rod, the
-    jump height (m) for the jumper.
-    """
+class Score:
+    """The score of one env's episodes against its optimum: what :class:`ScoreWrapper` adds,
+    kept apart so the native vector envs' SB3 adapter (``agents.native_vec``) scores its
+    sub-envs with the same code."""
 
     def __init__(self, env: gym.Env) -> None:
-        super().__init__(env)
-        if not isinstance(env.unwrapped, (RodJumpEnv, JumpEnv, AnkleJumpEnv)):
-            raise TypeError(f"no optimum known for {type(env.unwrapped).__name__}")
-        self._rod = isinstance(env.unwrapped, RodJumpEnv)
+        u = env.unwrapped
+        if not isinstance(u, (RodJumpEnv, JumpEnv, AnkleJumpEnv)):
+            raise TypeError(f"no optimum known for {type(u).__name__}")
+        self.env = u
+        self._rod = isinstance(u, RodJumpEnv)
         self._h_start = 0.0
         self._optimum: float | None = None
 
-    def reset(self, **kwargs: Any):
-        obs, info = self.env.reset(**kwargs)
-        u = self.env.unwrapped
+    def start(self, info: dict[str, Any]) -> None:
+        """Note the start of an episode from the reset's ``info``."""
+        u = self.env
         self._h_start = info["height_function"]
         if self._rod:
             opt = optimal_apex_height(u.params, info["start_angle"], info["start_angular_velocity"])
@@ -83,25 +82,45 @@ class ScoreWrapper(gym.Wrapper):
             self._optimum = None
         else:
             self._optimum = jump_reference_height(info["posture"])
+
+    def finish(self, info: dict[str, Any]) -> None:
+        """Add the score to the ``info`` of an episode's last step."""
+        if self._rod:
+            end = info.get("apex_height") or info["height_function"]
+            height = end - self._h_start
+        else:
+            h = info.get("jump_height")
+            height = h if h is not None else -math.inf
+        info["height"] = height
+        info["optimal_height"] = self._optimum
+        ok = self._optimum is not None and self._optimum > 0 and math.isfinite(height)
+        info["fraction_of_optimal"] = (
+            height / self._optimum if ok else (0.0 if self._optimum else None)
+        )
+        if self._optimum is None:
+            info["no_optimum"] = "no optimum is shipped for this start"
+
+
+class ScoreWrapper(gym.Wrapper):
+    """Adds ``height``, ``optimal_height``, ``fraction_of_optimal`` to the last step's info.
+
+    ``height`` is the quantity the optimum is stated in: the apex gain (m) for the rod, the
+    jump height (m) for the jumper (:class:`Score`).
+    """
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.score = Score(env)
+
+    def reset(self, **kwargs: Any):
+        obs, info = self.env.reset(**kwargs)
+        self.score.start(info)
         return obs, info
 
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         if terminated or truncated:
-            if self._rod:
-                end = info.get("apex_height") or info["height_function"]
-                height = end - self._h_start
-            else:
-                h = info.get("jump_height")
-                height = h if h is not None else -math.inf
-            info["height"] = height
-            info["optimal_height"] = self._optimum
-            ok = self._optimum is not None and self._optimum > 0 and math.isfinite(height)
-            info["fraction_of_optimal"] = (
-                height / self._optimum if ok else (0.0 if self._optimum else None)
-            )
-            if self._optimum is None:
-                info["no_optimum"] = "no optimum is shipped for this start"
+            self.score.finish(info)
         return obs, reward, terminated, truncated, info
 
 

@@ -75,6 +75,7 @@ def _train_and_eval_envs(cfg: dict[str, Any], seed: int, eval_episodes: int):
         passive_starts=cfg.get("passive_starts"),
         use_time_feature=bool(cfg.get("time_feature")),
         action_map=action_map,
+        vec_env=cfg.get("vec_env", "dummy"),
     )
     cycle = _validation_starts(cfg, env_kwargs)
     if cycle is not None:

@@ -66,6 +66,10 @@ class NativeVectorEnv(VectorEnv):
         self._truncations = np.zeros(n, dtype=np.bool_)
         self._autoreset = np.zeros(n, dtype=np.bool_)
         self._elapsed = np.zeros(n, dtype=np.int64)  # steps since each sub-env's reset
+        # Each sub-env's own info dict of its last reset or step (an adapter can use it as is,
+        # and turn off batch_infos: reset and step then return {} as infos, which is faster).
+        self.sub_infos: list[dict[str, Any]] = [{} for _ in range(n)]
+        self.batch_infos = True
 
     # ------------------------------------------------------------ the batched physics
     def _physics(self, active: np.ndarray, controls: list[Any]) -> None:
@@ -83,7 +87,9 @@ class NativeVectorEnv(VectorEnv):
         infos: dict[str, Any] = {}
         for i in np.flatnonzero(mask):
             self._obs[i], info = self.envs[i].reset(seed=seeds[i], options=options or None)
-            infos = self._add_info(infos, info, i)
+            self.sub_infos[i] = info
+            if self.batch_infos:
+                infos = self._add_info(infos, info, i)
         self._terminations[mask] = self._truncations[mask] = self._autoreset[mask] = False
         self._elapsed[mask] = 0
         return self._obs.copy(), infos
@@ -130,7 +136,9 @@ class NativeVectorEnv(VectorEnv):
                     infos = self._add_info(infos, final, i)
                     self._obs[i], info = env.reset()
                     self._elapsed[i] = 0
-            infos = self._add_info(infos, info, i)
+            self.sub_infos[i] = info
+            if self.batch_infos:
+                infos = self._add_info(infos, info, i)
         self._autoreset = self._terminations | self._truncations
         return (
             self._obs.copy(),
@@ -140,12 +148,37 @@ class NativeVectorEnv(VectorEnv):
             infos,
         )
 
+    def _add_info(
+        self, vector_infos: dict[str, Any], env_info: dict[str, Any], env_num: int
+    ) -> dict[str, Any]:
+        """Gymnasium's batching of infos, except that a key whose values differ in type
+        between sub-envs (a float in one, None in another: ``lift_off_time`` when one jumps
+        and one collapses in the same step) becomes an object array instead of an error."""
+        for key, value in env_info.items():
+            array = vector_infos.get(key)
+            if (
+                isinstance(array, np.ndarray)
+                and array.dtype != object
+                and not isinstance(value, (np.ndarray, dict))
+                and not _fits(value, array.dtype)
+            ):
+                vector_infos[key] = array.astype(object)
+        return super()._add_info(vector_infos, env_info, env_num)
+
     def render(self) -> tuple[Any, ...] | None:
         return tuple(env.render() for env in self.envs)
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:
             env.close()
+
+
+def _fits(value: Any, dtype: np.dtype) -> bool:
+    """Whether ``value`` can be stored in an array of ``dtype`` as Gymnasium batches it."""
+    if value is None or isinstance(value, str):
+        return False
+    kind = np.dtype(type(value)).kind if isinstance(value, (bool, int, float, np.number)) else "O"
+    return kind == dtype.kind or (kind in "iub" and dtype.kind in "iuf")
 
 
 def check_num_envs(num_envs: Any) -> int:

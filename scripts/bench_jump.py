@@ -1,10 +1,14 @@
 """Benchmark: Jump-v0 and AnkleJump-v0 env steps/s and real-time factor beside Hopper-v5.
 
-    python scripts/bench_jump.py [--seconds 10] [--baseline DIR [--rounds 3]]
+    python scripts/bench_jump.py [--seconds 10] [--no-vector] [--baseline DIR [--rounds 3]]
 
 Random actions, one process, the same run measures both (Hopper-v5 needs `pip install mujoco`;
-it is skipped with a note if absent).  Also reports the time of one reset and peak memory per
-env (tracemalloc of constructing and stepping one env).
+it is skipped with a note if absent).  Then the native vector envs
+(``gym.make_vec(..., vectorization_mode="vector_entry_point")``) of Jump-v0 and AnkleJump-v0
+at N = 1, 4, 16, 64 beside ``SyncVectorEnv`` of N single envs (steps/s summed over the
+sub-envs), the runs per second of the simulation core on the squat optimum (what the
+bang-bang solver evaluates), the time of one reset and peak memory per env (tracemalloc of
+constructing and stepping one env).
 
 ``--baseline DIR`` compares this tree with another checkout of the project (e.g. a
 ``git worktree`` of an earlier commit) in the same run: each round measures Jump-v0 and
@@ -56,6 +60,37 @@ def steps_per_second(
                 env.reset()
         best = max(best, n / (clock() - t0))
     return best, best * env.unwrapped.dt
+
+
+def vector_steps_per_second(
+    env_id: str, num_envs: int, mode: str, seconds: float, **kwargs
+) -> float:
+    """Sub-env steps/s summed over ``num_envs`` (random actions, next-step autoreset) of
+    ``gym.make_vec`` in ``mode``: "vector_entry_point" (the native vector env) or "sync"."""
+    venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode, **kwargs)
+    venv.reset(seed=0)
+    venv.action_space.seed(0)
+    for _ in range(max(20, 200 // num_envs)):  # warm-up (numba compile, caches)
+        venv.step(venv.action_space.sample())
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        venv.step(venv.action_space.sample())
+        n += num_envs
+    rate = n / (time.perf_counter() - t0)
+    venv.close()
+    return rate
+
+
+def vector_table(seconds: float, hopper: float | None, sizes=(1, 4, 16, 64)) -> None:
+    """The native vector envs against SyncVectorEnv of the same single envs, by size."""
+    print(f"{'vector env':<16} {'N':>3} {'native/s':>10} {'sync/s':>10} {'native/sync':>12} "
+          f"{'vs Hopper':>10}")  # fmt: skip
+    for env_id, kwargs in (("Jump-v0", {}), ("AnkleJump-v0", {"model": "C"})):
+        for n in sizes:
+            native = vector_steps_per_second(env_id, n, "vector_entry_point", seconds, **kwargs)
+            sync = vector_steps_per_second(env_id, n, "sync", seconds, **kwargs)
+            rel = f"{native / hopper:9.2f}x" if hopper else "      n/a"
+            print(f"{env_id:<16} {n:3d} {native:10.0f} {sync:10.0f} {native / sync:12.2f} {rel}")
 
 
 def simulations_per_second(repeats: int = 20) -> float:
@@ -122,6 +157,9 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--baseline", type=Path, default=None, help="another checkout to compare")
     ap.add_argument("--rounds", type=int, default=3, help="with --baseline: alternating rounds")
+    ap.add_argument(
+        "--no-vector", dest="vector", action="store_false", help="leave out the vector envs"
+    )
     args = ap.parse_args()
     if args.baseline is not None:
         print(f"machine: {platform.machine()} {os.cpu_count()} cores, load {os.getloadavg()}")
@@ -147,6 +185,9 @@ def main() -> None:
     for name, rate, rtf in rows:
         rel = f"{rate / ref:9.2f}x" if ref else "      n/a"
         print(f"{name:<16} {rate:10.0f} {rtf:12.1f} {rel}")
+    if args.vector:
+        vector_table(args.seconds / 2, ref)
+    print(f"simulate() of the squat optimum: {simulations_per_second():.1f} runs/s (one core)")
     env = gym.make("Jump-v0")
     t0 = time.perf_counter()
     n = 20

@@ -172,7 +172,7 @@ def test_scoring_uses_the_start_chosen_at_reset():
 
     env = ScoreWrapper(gym.make("Jump-v0"))
     env.reset(seed=0, options={"posture": "deep"})
-    assert env._optimum == jump_reference_height("deep") != jump_reference_height("squat")
+    assert env.score._optimum == jump_reference_height("deep") != jump_reference_height("squat")
     env.reset(seed=0, options={"joint_angles_deg": (100.0, 110.0, 100.0)})
     while True:
         _, _, term, trunc, info = env.step(np.zeros(8))

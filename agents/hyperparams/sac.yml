@@ -89,7 +89,8 @@ AnkleJump-v0-A: &ankle_sac
   train_freq: 2           # one gradient step per two env steps, as Jump-v0's SAC
   gradient_steps: 1
   learning_starts: 5000
-  ent_coef: auto
+  # From 1 (SB3's auto start) the entropy swamped the ~1e-4 m per-step rewards for 70k steps.
+  ent_coef: auto_0.01
   n_steps: 5              # 5-step returns, as Jump-v0's SAC: ~200-step undiscounted episodes
   normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
