@@ -22,7 +22,7 @@ def make_env(
         from stable_baselines3.common.monitor import Monitor
 
         import envs  # noqa: F401
-        from agents.scoring import agent_view
+        from agents.scoring import MONITOR_KEYWORDS, agent_view
         from agents.wrappers import ExploringStarts, PassiveStarts, StartAngleCycle
 
         # The env truncates itself at its time_limit, whatever control_dt the config sets.
@@ -46,7 +46,6 @@ def make_env(
 
 
 VEC_ENVS = ("dummy", "native")
-MONITOR_KEYWORDS = ("height", "fraction_of_optimal")  # SB3's Monitor info_keywords
 
 
 def make_vec_env(
@@ -59,8 +58,6 @@ def make_vec_env(
     if vec_env not in VEC_ENVS:
         raise ValueError(f"vec_env must be one of {VEC_ENVS}, got {vec_env!r}")
     if vec_env == "native":
-        from stable_baselines3.common.vec_env import VecMonitor
-
         from agents.native_vec import NativeVecEnv, has_native_vector_env
 
         if not has_native_vector_env(env_id):
@@ -69,7 +66,7 @@ def make_vec_env(
                   if wrappers.get(k)]  # fmt: skip
         if starts:
             raise ValueError(f"vec_env 'native' takes no start wrappers; the config sets {starts}")
-        venv = NativeVecEnv(
+        return NativeVecEnv(
             env_id,
             env_kwargs,
             n_envs,
@@ -77,7 +74,6 @@ def make_vec_env(
             use_time_feature=wrappers.get("use_time_feature", False),
             action_map=wrappers.get("action_map", "affine"),
         )
-        return VecMonitor(venv, info_keywords=MONITOR_KEYWORDS)
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     return DummyVecEnv([make_env(env_id, env_kwargs, seed, i, **wrappers) for i in range(n_envs)])

@@ -6,12 +6,15 @@ Each sub-env is seen as :func:`agents.scoring.agent_view` shows a single env: sc
 through the same action map, applied to all sub-envs at once with the same arithmetic.  Steps
 follow SB3's ``DummyVecEnv`` exactly: a finished sub-env is reset in the same step, its last
 observation in ``info["terminal_observation"]``, ``info["TimeLimit.truncated"]`` set, rewards
-as float32, seeds from :meth:`seed` used at the next :meth:`reset`.  So training on it is bit
-for bit training on ``DummyVecEnv`` of the single envs (tests/test_native_vec.py), only faster.
+as float32, seeds from :meth:`seed` used at the next :meth:`reset`, and ``info["episode"]``
+as SB3's Monitor writes it (so the vector env is not wrapped, like the evaluation env).  So
+training on it is bit for bit training on ``DummyVecEnv`` of the single envs
+(tests/test_native_vec.py), only faster.
 """
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import gymnasium as gym
@@ -20,7 +23,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.wrappers.utils import rescale_box
 from stable_baselines3.common.vec_env import VecEnv
 
-from agents.scoring import ACTION_MAPS, Score, episode_steps
+from agents.scoring import ACTION_MAPS, MONITOR_KEYWORDS, Score, episode_steps
 
 
 def has_native_vector_env(env_id: str) -> bool:
@@ -82,6 +85,8 @@ class NativeVecEnv(VecEnv):
             obs_space = gym.spaces.Box(low, high, dtype=obs_space.dtype)
             self._max_steps = episode_steps(first)
         self._steps = np.zeros(n_envs, dtype=np.int64)
+        self._returns: list[list[float]] = [[] for _ in range(n_envs)]  # as SB3's Monitor
+        self._t_start = time.time()
         super().__init__(n_envs, obs_space, action_space)
         self._scores = [Score(env) for env in self.sub_envs]
         self._actions: np.ndarray | None = None
@@ -129,8 +134,11 @@ class NativeVecEnv(VecEnv):
         done = terminated | truncated
         for i, info in enumerate(out_infos):
             info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        for i in range(self.num_envs):
+            self._returns[i].append(float(rewards[i]))
         for i in np.flatnonzero(done):
             self._scores[i].finish(out_infos[i])
+            out_infos[i]["episode"] = self._episode(i, out_infos[i])
             out_infos[i]["terminal_observation"] = out_obs[i]
         if done.any():
             reset_obs, _ = self.venv.reset(options={"reset_mask": done})
@@ -138,6 +146,18 @@ class NativeVecEnv(VecEnv):
                 self.reset_infos[i] = info
                 out_obs[i] = self._view(reset_obs[i], i)
         return np.stack(out_obs), rewards.astype(np.float32), done, out_infos
+
+    def _episode(self, i: int, info: dict[str, Any]) -> dict[str, Any]:
+        """The ``info["episode"]`` SB3's Monitor adds at the end of an episode (with
+        ``agents.scoring.MONITOR_KEYWORDS``); sub-env ``i``'s record restarts."""
+        rewards, self._returns[i] = self._returns[i], []
+        episode = {
+            "r": round(sum(rewards), 6),
+            "l": len(rewards),
+            "t": round(time.time() - self._t_start, 6),
+        }
+        episode.update({key: info[key] for key in MONITOR_KEYWORDS})
+        return episode
 
     def close(self) -> None:
         self.venv.close()
@@ -160,4 +180,3 @@ class NativeVecEnv(VecEnv):
 
     def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
-

@@ -55,6 +55,10 @@ def _ankle_optimum(env: AnkleJumpEnv, lean_deg: float) -> float | None:
     return ref.jump_height if same and env.physics_dt == ref.physics_dt else None
 
 
+# The score's info keys that SB3's Monitor copies into info["episode"] (agents.env_factory).
+MONITOR_KEYWORDS = ("height", "fraction_of_optimal")
+
+
 class Score:
     """The score of one env's episodes against its optimum: what :class:`ScoreWrapper` adds,
     kept apart so the native vector envs' SB3 adapter (``agents.native_vec``) scores its

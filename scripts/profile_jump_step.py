@@ -1,13 +1,15 @@
 """Profile: the cost of one Jump-v0 physics step, by part.
 
-    python scripts/profile_jump_step.py [--steps 20000] [--rounds 5]
+    python scripts/profile_jump_step.py [--steps 20000] [--rounds 5] [--before]
 
 From the static squat, each part is timed alone in a compiled loop of ``--steps`` calls (the
 best of ``--rounds``, in CPU time, so a shared machine disturbs it less): the whole kernel step
 (``envs.jumper.kernel.run_kernel``, holding the squat with the static excitations), the eight
 muscles (``envs.jumper.muscles.step_kernel``), the passive joint moments, Chipmunk's step
 (each undone, so the state stays the squat's) and the read of the bodies with the momentum
-balance.  Prints a table of microseconds per physics step and the machine's load.
+balance.  Prints a table of microseconds per physics step and per 10 ms control step, and the
+machine's load; ``--before`` adds the previous settings (0.5 ms, 60 solver iterations) beside
+the current ones.
 """
 
 from __future__ import annotations
@@ -27,8 +29,10 @@ from envs.jumper import kernel
 from envs.jumper.joint_passive import passive_moments
 from envs.jumper.muscles import step_kernel
 from envs.jumper.posture import posture_angles
-from envs.jumper.simulator import JumperSimulator
+from envs.jumper.simulator import DEFAULT_PHYSICS_DT_S, JumperSimulator
 from envs.jumper.space import SOLVER_ITERATIONS
+
+BEFORE = (5e-4, 60)  # (physics step s, solver iterations) before issue 18's study
 
 
 @njit(cache=True)
@@ -65,9 +69,10 @@ def _best(fn, rounds: int) -> float:
     return best
 
 
-def profile(steps: int, rounds: int) -> dict[str, float]:
-    """Microseconds per physics step of each part."""
-    sim = JumperSimulator()
+def profile(steps: int, rounds: int, physics_dt: float, iterations: int) -> dict[str, float]:
+    """Microseconds per physics step of each part at ``physics_dt`` and ``iterations``."""
+    sim = JumperSimulator(physics_dt)
+    sim.space.iterations = iterations
     u = sim.reset(posture_angles("squat"))
     ms = sim.muscles
     dt = sim.physics_dt
@@ -103,7 +108,7 @@ def profile(steps: int, rounds: int) -> dict[str, float]:
         "whole physics step (run_kernel)": whole,
         "eight muscles (step_kernel)": muscles,
         "passive joint moments": passive,
-        f"Chipmunk step ({SOLVER_ITERATIONS} iterations, undone)": chipmunk,
+        "Chipmunk step (undone)": chipmunk,
         "body read + momentum balance": read,
     }
     for fn in parts.values():  # compile
@@ -115,15 +120,22 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--before", action="store_true", help="also the settings before issue 18")
     args = ap.parse_args(argv)
-    result = profile(args.steps, args.rounds)
+    settings = [(DEFAULT_PHYSICS_DT_S, SOLVER_ITERATIONS)] + ([BEFORE] if args.before else [])
+    results = [profile(args.steps, args.rounds, dt, it) for dt, it in settings]
     print(
         f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; best of "
         f"{args.rounds} rounds of {args.steps} steps, CPU time"
     )
-    print("| part | us per physics step |\n|---|---|")
-    for name, us in result.items():
-        print(f"| {name} | {us:.2f} |")
+    heads = [f"{dt * 1e3:g} ms, {it} iterations" for dt, it in settings]
+    print("| part (us per physics step) | " + " | ".join(heads) + " |")
+    print("|---" * (len(settings) + 1) + "|")
+    for name in results[0]:
+        print(f"| {name} | " + " | ".join(f"{r[name]:.2f}" for r in results) + " |")
+    per_control = [r["whole physics step (run_kernel)"] * 0.01 / dt for r, (dt, _) in
+                   zip(results, settings, strict=True)]  # fmt: skip
+    print("| whole, per 10 ms control step | " + " | ".join(f"{c:.0f}" for c in per_control) + " |")
     return 0
 
 

@@ -51,6 +51,7 @@ RodJump-v0-random-start:
 Jump-v0:
   n_timesteps: 800000     # the target allows 2M
   n_envs: 4
+  vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
   policy: MlpPolicy
   n_steps: 256            # episodes are ~50-110 control steps
   batch_size: 256
@@ -72,6 +73,7 @@ AnkleJump-v0-A: &ankle_ppo
   base_env: AnkleJump-v0
   n_timesteps: 600000     # ~200-step episodes; ~20 min here (the issue allows 30)
   n_envs: 4
+  vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
   policy: MlpPolicy
   n_steps: 512            # 4 x 512 = 2048 samples per update (zoo default)
   batch_size: 256

@@ -52,6 +52,7 @@ RodJump-v0-random-start:
 Jump-v0:
   n_timesteps: 300000
   n_envs: 1
+  vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
   policy: MlpPolicy
   learning_rate: 3.0e-4   # zoo Hopper-v3
   buffer_size: 300000
@@ -75,6 +76,7 @@ AnkleJump-v0-A: &ankle_sac
   base_env: AnkleJump-v0
   n_timesteps: 150000     # at one gradient step per two env steps, ~15 min here
   n_envs: 1
+  vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
   policy: MlpPolicy
   learning_rate: 3.0e-4   # zoo Hopper-v3
   buffer_size: 150000
