@@ -41,11 +41,9 @@ def _same_info(a: dict, b: dict) -> bool:
     ep_a, ep_b = a.pop("episode", None), b.pop("episode", None)
     if (ep_a is None) != (ep_b is None):
         return False
-    if ep_a is not None:  # SB3's Monitor (dummy) rounds the return; VecMonitor sums float32
-        if abs(float(ep_a["r"]) - float(ep_b["r"])) > 1e-5 or int(ep_a["l"]) != int(ep_b["l"]):
-            return False
-        if {k: v for k, v in ep_a.items() if k not in "rlt"} != {
-            k: v for k, v in ep_b.items() if k not in "rlt"
+    if ep_a is not None:  # the wall-clock time "t" differs, nothing else may
+        if {k: v for k, v in ep_a.items() if k != "t"} != {
+            k: v for k, v in ep_b.items() if k != "t"
         }:
             return False
     if a.keys() != b.keys():
