@@ -27,6 +27,7 @@ def register_envs() -> None:
         register(
             id="RodJump-v0",
             entry_point="envs.rod.env:RodJumpEnv",
+            vector_entry_point="envs.rod.vector:RodJumpVectorEnv",
             max_episode_steps=300,
             reward_threshold=1.150,
         )

@@ -36,7 +36,7 @@ from optimal.reference import (
     trimmed_switches,
 )
 from optimal.solver import SolverSettings, SolveState, StartResult, load_checkpoint, solve
-from optimal.switch_times import params_to_schedule
+from optimal.switch_times import objective, params_to_schedule, schedule_to_params
 
 # Checkpoints pickled before the solver had its own module find these classes here.
 PICKLED_HERE_BEFORE = (SolverSettings, SolveState, StartResult)
@@ -128,8 +128,27 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="with --resume: polish the previous optimum again (--polish-evals)",
     )
+    ap.add_argument(
+        "--warm-start",
+        type=Path,
+        default=None,
+        help="a reference JSON (e.g. the optimum before a model change) whose schedule, "
+        "simulated on the current model, joins the final polish as a candidate",
+    )
     ap.add_argument("--out", type=Path, default=None, help="reference JSON to write")
     return ap
+
+
+def _warm_start(path: Path | None, posture: str) -> StartResult | None:
+    """The schedule of the reference at ``path`` as a polish candidate, with its height on the
+    current model (seed -1: not one of the solve's starts)."""
+    if path is None:
+        return None
+    ref = load_reference(ENV_ID, posture, path=path)
+    x = schedule_to_params(ref.schedule, 2)
+    h = -objective((x, 2, posture))  # the objective is the negative height
+    print(f"warm start {path}: {ref.jump_height * 100:.3f} cm when made, {h * 100:.3f} cm now")
+    return StartResult(-1, [float(v) for v in x], float(h), 1, 0.0)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -161,6 +180,7 @@ def main(argv: list[str] | None = None) -> int:
         repolish=args.repolish,
         needle_rounds=args.needle_rounds,
         log=lambda s: print(f"[{time.time() - t0:7.1f} s] {s}", flush=True),
+        warm_start=_warm_start(args.warm_start, args.posture),
     )
     wall = time.time() - t0
     ref = write_reference(state, args.out)

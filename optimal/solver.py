@@ -193,11 +193,14 @@ def solve(
     log=print,
     repolish: bool = False,
     needle_rounds: int | None = None,
+    warm_start: StartResult | None = None,
 ) -> SolveState:
     """Multi-start solve; returns the state with every start's result.
 
     ``repolish`` (with ``resume``) polishes the previously polished optimum once more;
-    ``needle_rounds`` replaces the settings' (also a resumed checkpoint's) when given.
+    ``needle_rounds`` replaces the settings' (also a resumed checkpoint's) when given;
+    ``warm_start`` (e.g. the optimum of the model before a change) joins the final polish as
+    one more candidate.
     """
     state = load_checkpoint(checkpoint) if resume and checkpoint.exists() else SolveState(settings)
     if needle_rounds is not None:
@@ -213,7 +216,7 @@ def solve(
         for k in range(len(state.done), settings.starts):
             _solve_start(pool, state, k, checkpoint, log)
         if state.polished is None and settings.polish_evals > 0:
-            _polish_best(pool, state, prior, checkpoint, log)
+            _polish_best(pool, state, prior, checkpoint, log, warm_start)
             state.needles_done = False
         if state.polished is not None and not state.needles_done:
             _needle_rounds(pool, state, checkpoint, log)
@@ -273,11 +276,12 @@ def _solve_start(pool, state: SolveState, k: int, checkpoint: Path, log) -> None
     _save(state, checkpoint)
 
 
-def _polish_best(pool, state: SolveState, prior, checkpoint: Path, log) -> None:
-    """Powell rounds of the best starts (and of ``prior``), in parallel, to convergence."""
+def _polish_best(pool, state: SolveState, prior, checkpoint: Path, log, warm=None) -> None:
+    """Powell rounds of the best starts (and of ``prior`` and ``warm``), in parallel, to
+    convergence."""
     settings = state.settings
     ranked = sorted(state.done, key=lambda r: -r.jump_height)
-    candidates = ([prior] if prior else []) + ranked[: settings.polish_top]
+    candidates = [c for c in (prior, warm) if c] + ranked[: settings.polish_top]
     log(
         f"final polish of {len(candidates)} candidate(s) (Powell rounds of "
         f"{settings.polish_evals} evaluations, at most {settings.polish_rounds}, until "

@@ -4,8 +4,8 @@
 
 Random actions, one process, the same run measures both (Hopper-v5 needs `pip install mujoco`;
 it is skipped with a note if absent).  Then the native vector envs
-(``gym.make_vec(..., vectorization_mode="vector_entry_point")``) of Jump-v0 and AnkleJump-v0
-at N = 1, 4, 16, 64 beside ``SyncVectorEnv`` of N single envs (steps/s summed over the
+(``gym.make_vec(..., vectorization_mode="vector_entry_point")``) of Jump-v0, AnkleJump-v0 and
+RodJump-v0 at N = 1, 4, 16, 64 beside ``SyncVectorEnv`` of N single envs (steps/s summed over the
 sub-envs), the runs per second of the simulation core on the squat optimum (what the
 bang-bang solver evaluates), the time of one reset and peak memory per env (tracemalloc of
 constructing and stepping one env).
@@ -85,7 +85,7 @@ def vector_table(seconds: float, hopper: float | None, sizes=(1, 4, 16, 64)) -> 
     """The native vector envs against SyncVectorEnv of the same single envs, by size."""
     print(f"{'vector env':<16} {'N':>3} {'native/s':>10} {'sync/s':>10} {'native/sync':>12} "
           f"{'vs Hopper':>10}")  # fmt: skip
-    for env_id, kwargs in (("Jump-v0", {}), ("AnkleJump-v0", {"model": "C"})):
+    for env_id, kwargs in (("Jump-v0", {}), ("AnkleJump-v0", {"model": "C"}), ("RodJump-v0", {})):
         for n in sizes:
             native = vector_steps_per_second(env_id, n, "vector_entry_point", seconds, **kwargs)
             sync = vector_steps_per_second(env_id, n, "sync", seconds, **kwargs)

@@ -95,7 +95,7 @@ def test_ppo_trains_bit_for_bit_on_the_native_vec_env():
 
 def test_native_vec_env_rejects_what_it_cannot_do():
     with pytest.raises(ValueError, match="no native vector env"):
-        make_vec_env("RodJump-v0", {}, 2, 0, vec_env="native")
+        make_vec_env("Pendulum-v1", {}, 2, 0, vec_env="native")
     with pytest.raises(ValueError, match="start wrappers"):
         make_vec_env("Jump-v0", {}, 2, 0, vec_env="native", passive_starts={"fraction": 0.5})
     with pytest.raises(ValueError, match="vec_env"):

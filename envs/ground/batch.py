@@ -1,4 +1,4 @@
-"""Many footed simulators of one kind stepped by one compiled call (the vector envs' physics).
+"""Many simulators of one kind stepped by one compiled call (the vector envs' physics).
 
 A :class:`SimulatorBatch` keeps the mutable state of N simulators in stacked arrays (each
 simulator keeps views of its rows, ``use_storage``) and advances all of them with one call of
@@ -6,7 +6,8 @@ a compiled loop that runs the single simulator's kernel on each row, so every si
 bit for bit as it would alone (tests/test_vector_env.py).  Each simulator's batch reader is
 passed by address (``envs.ground.chipmunk.batch_view``).  The rare events that need pymunk's
 Python objects (lift-off) return to Python for that simulator only; it then finishes its steps
-through its own ``run``.  Subclasses: ``envs.jumper.batch``, ``envs.ankle.batch``.
+through its own ``run``.  Subclasses: ``envs.jumper.batch``, ``envs.ankle.batch``,
+``envs.rod.batch``.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ class SimulatorBatch:
 
     Args:
         sims: the simulators (each with ``_chip``, ``_batch``, ``on_ground``, ``failure``,
-            ``record_log``, ``after_kernel`` and ``run`` as the footed simulators have).
+            ``record_log``, ``use_storage``, and for :meth:`_finish` ``after_kernel`` and
+            ``run`` as the footed simulators have them).
         state_dtype: their state record's dtype; each gets a row of :attr:`states`.
         storage: per simulator, the further arrays its ``use_storage`` takes after its state
             row (none by default).
@@ -62,10 +64,16 @@ class SimulatorBatch:
             if sim.failure is not None:
                 raise RuntimeError(f"simulator {i} has failed ({sim.failure}); reset it")
             self._addresses[i], self._rows[i], self._counts[i] = sim._batch.addresses()
+            self._chips[i] = sim._chip[0]  # a simulator may rebuild its Space at reset
             self._on_ground[i] = sim.on_ground
             if sim.record_log:
                 sim._log.append(self._log_entry(controls[i], n_steps))
         self._kernel(controls, active, n_steps)
+        self._finish(controls, active, n_steps)
+
+    def _finish(self, controls: np.ndarray, active: np.ndarray, n_steps: int) -> None:
+        """After the batch call: each simulator whose call ended in an event acts on it and
+        finishes its steps alone."""
         for i in np.flatnonzero(active & (self.events != self.RAN)):
             sim = self.sims[i]
             left = n_steps - int(self.taken[i])

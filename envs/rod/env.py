@@ -208,13 +208,26 @@ class RodJumpEnv(gym.Env):
         return self._obs(), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        torque = self._control(action)
+        self.sim.run(torque, self.n_substeps)  # stops after the step that reaches the apex
+        return self._conclude_step(torque)
+
+    # The two halves of a step around its physics, which the vector env (envs.rod.vector)
+    # runs for all its rods in one call.
+    def _control(self, action: Any) -> float:
+        """The checked generator torque (N m) of a step (no side effects)."""
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
         a = check_action(action, self.action_space.shape)
-        torque = float(np.clip(a[0], 0.0, 1.0)) * self.params.max_torque
+        return float(np.clip(a[0], 0.0, 1.0)) * self.params.max_torque
+
+    def _conclude_step(self, torque: float) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """The step's observation, reward, ends and info, once its physics has run under
+        ``torque`` (logged for pickling)."""
         self._torques.append(torque)
         sim = self.sim
-        terminated, fx_sum, fy_sum = self._advance(torque)
+        terminated = sim.apex  # apex passed: H stays at its flight value
+        fx_sum, fy_sum = float(sim.grf_sum[0]), float(sim.grf_sum[1])
         self._last_torque = torque if sim.on_ground else 0.0
         self._steps += 1
         end = "apex" if terminated else None
@@ -284,18 +297,6 @@ class RodJumpEnv(gym.Env):
             "failure": self._failure,
         }
 
-    def _advance(self, torque: float) -> tuple[bool, float, float]:
-        """The physics steps of one control step: (apex passed, summed Fx, summed Fy)."""
-        sim = self.sim
-        fx_sum = fy_sum = 0.0
-        for _ in range(self.n_substeps):
-            fx, fy = sim.step(torque)
-            fx_sum += fx
-            fy_sum += fy
-            if not sim.on_ground and sim.body.velocity.y <= 0.0:
-                return True, fx_sum, fy_sum  # apex passed: H stays at its flight value
-        return False, fx_sum, fy_sum
-
     def __getstate__(self) -> dict[str, Any]:
         # pymunk does not pickle its solver's warm-start impulses, so a pickled Space would
         # continue slightly differently: pickle the recipe (start state + torques) instead.
@@ -310,7 +311,7 @@ class RodJumpEnv(gym.Env):
         if self._start is not None:
             self.sim.reset(*self._start)
             for torque in self._torques:
-                self._advance(torque)
+                self.sim.run(torque, self.n_substeps)
 
 
 MAX_ANGULAR_VELOCITY = 100.0  # rad/s: ten times the fastest start (RodParameters)

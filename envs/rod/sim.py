@@ -13,6 +13,9 @@ it lies on its stop, flat on the ground, which it cannot leave).
 In flight pymunk raises the centre of mass by ``g dt^2 / 2`` per step against the exact
 ballistic motion (it moves the position with the start-of-step velocity before updating the
 velocity); the flight positions are corrected by that amount so the flight, and H, are exact.
+
+The step loop runs compiled (``envs.rod.kernel``, calling Chipmunk directly); lift-off, which
+removes constraints, returns to Python.
 """
 
 from __future__ import annotations
@@ -20,9 +23,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import pymunk
 
 from envs.constants import GRAVITY
+from envs.ground import chipmunk
+from envs.rod import kernel
+from envs.rod.kernel import MODEL_DTYPE, STATE_DTYPE, Event
 from envs.rod.params import RodParameters
 
 # Solver settings in SI units (pymunk's defaults are for games measured in pixels).
@@ -60,9 +67,35 @@ class RodSimulator:
     def __init__(self, params: RodParameters, physics_dt: float) -> None:
         if not (math.isfinite(physics_dt) and physics_dt > 0):
             raise ValueError(f"physics_dt must be positive, got {physics_dt!r}")
+        chipmunk.bind()
         self.params = params
         self.physics_dt = float(physics_dt)
+        self._model = np.zeros(1, dtype=MODEL_DTYPE)
+        self._model["dt"], self._model["gravity"] = self.physics_dt, params.gravity
+        self._model["mass"] = params.mass
+        self._state = np.zeros(1, dtype=STATE_DTYPE)
+        self.failure: str | None = None  # the env checks blow-ups (envs.rod.env)
+        self.record_log = False  # the env pickles by replaying its torques
         self.reset(0.0, 0.0)
+
+    def use_storage(self, state: np.ndarray) -> None:
+        """Keep the state in the caller's (1,) ``STATE_DTYPE`` view from now on (its current
+        values copied in): a row of ``envs.rod.batch``'s stacked states."""
+        if state.shape != (1,) or state.dtype != STATE_DTYPE:
+            raise ValueError("use_storage needs a (1,) STATE_DTYPE view")
+        state[...] = self._state
+        self._state = state
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s) since reset."""
+        return float(self._state["time"][0])
+
+    @property
+    def last_grf(self) -> tuple[float, float]:
+        """The ground reaction (Fx, Fy) in N averaged over the last step (zero in flight)."""
+        g = self._state["grf"][0]
+        return float(g[0]), float(g[1])
 
     # ------------------------------------------------------------------ set-up
     def reset(self, theta: float, theta_dot: float) -> None:
@@ -99,13 +132,15 @@ class RodSimulator:
         stop.max_bias = math.inf
         space.add(body, pin, stop)
         self.space, self.body, self.pin, self.stop = space, body, pin, stop
+        self._batch = chipmunk.BodyBatch(space, 1)
+        self._chip = chipmunk.handles(space, [body], self._batch)
         self.on_ground = True
-        self.time = 0.0
+        self._state[0] = 0
         self.lift_off_time: float | None = None
         self.lift_off_angle: float | None = None
-        self.last_grf = (0.0, 0.0)
-        self._last_fy = 0.0
         self.flight_height: float | None = None  # H in flight (constant: the apex height)
+        self.apex = False  # the last run ended at the apex
+        self.grf_sum = np.zeros(2)  # the reactions summed over the steps of the last run (N)
 
     # ------------------------------------------------------------------ stepping
     def step(self, torque: float) -> tuple[float, float]:
@@ -114,43 +149,56 @@ class RodSimulator:
         Returns:
             The ground reaction (Fx, Fy) in N averaged over the step (zero in flight).
         """
-        dt, body, p = self.physics_dt, self.body, self.params
-        if not self.on_ground:
-            self.space.step(dt)
-            body.position -= (0.0, 0.5 * p.gravity * dt * dt)  # exact ballistic flight
-            self.time += dt
-            self.last_grf = (0.0, 0.0)
-            return self.last_grf
-        saved = (body.position, body.velocity, body.angle, body.angular_velocity)
-        v0 = body.velocity
-        body.torque = torque
-        self.space.step(dt)
-        v1 = body.velocity
-        fx = p.mass * (v1.x - v0.x) / dt
-        fy = p.mass * (v1.y - v0.y) / dt + p.mass * p.gravity
-        lying = not (0.0 < body.angle < math.pi)  # on its stop: flat on the ground
-        if fy < 0.0 and not lying:
-            # The pin pulled the rod down: it has left the ground. Redo the step in flight.
-            # (A rod lying on the ground cannot leave it: its weight rests along its length.
-            # Right after it lands, the solver's warm-start impulses from the impact make the
-            # pin's reaction read negative for a step; that is not a lift-off.)
-            body.position, body.velocity, body.angle, body.angular_velocity = saved
-            body.torque = 0.0
-            self.space.remove(self.pin, self.stop)
-            self.on_ground = False
-            # N of a step belongs to its midpoint; N = 0 lies between the last two midpoints.
-            frac = self._last_fy / (self._last_fy - fy) if self._last_fy > 0.0 else 0.0
-            self.lift_off_time = max(self.time - 0.5 * dt + frac * dt, 0.0)
-            self.lift_off_angle = body.angle + body.angular_velocity * (frac - 0.5) * dt
-            self.flight_height = self.height_function()
-            self.space.step(dt)
-            body.position -= (0.0, 0.5 * p.gravity * dt * dt)
-            fx = fy = 0.0
-        body.torque = 0.0
-        self.time += dt
-        self._last_fy = fy
-        self.last_grf = (fx, fy)
+        self.run(torque, 1)
         return self.last_grf
+
+    def run(self, torque: float, n_steps: int) -> tuple[bool, float, float]:
+        """Advance ``n_steps`` physics steps under ``torque`` (N m, while pinned), stopping
+        after the step that reaches the flight apex: (apex reached, summed Fx, summed Fy)."""
+        self.start_run()
+        taken, event = kernel.run_kernel(
+            n_steps, float(torque), self.on_ground, self._chip, self._batch.count,
+            self._batch.values, self._model, self._state,
+        )  # fmt: skip
+        return self.finish_run(torque, n_steps, taken, event)
+
+    def start_run(self) -> None:
+        """Before a kernel call that starts a run (:meth:`run`, ``envs.rod.batch``)."""
+        self.grf_sum[:] = 0.0
+        self.apex = False
+
+    def finish_run(self, torque: float, n_steps: int, taken: int, event: int):
+        """After the kernel call of a run: a lift-off is handled and the rest of the steps
+        taken in flight; returns what :meth:`run` returns."""
+        self.grf_sum += self._state["grf_sum"][0]
+        while event == Event.LIFT_OFF:
+            self._lift_off()
+            taken_now, event = kernel.run_kernel(
+                n_steps - taken, float(torque), self.on_ground, self._chip, self._batch.count,
+                self._batch.values, self._model, self._state,
+            )  # fmt: skip
+            taken += taken_now
+            self.grf_sum += self._state["grf_sum"][0]
+        self.apex = event == Event.APEX
+        return self.apex, float(self.grf_sum[0]), float(self.grf_sum[1])
+
+    def _lift_off(self) -> None:
+        """The kernel undid the step whose reaction came out negative: the pin pulled the rod
+        down, so it has left the ground; the step is taken again in flight by the kernel.
+        (A rod lying on the ground cannot leave it: its weight rests along its length. Right
+        after it lands, the solver's warm-start impulses from the impact make the pin's
+        reaction read negative for a step; the kernel does not count that as a lift-off.)"""
+        s, dt, body = self._state[0], self.physics_dt, self.body
+        self.space.remove(self.pin, self.stop)
+        self._batch.fill()  # the static body has left the iteration
+        self.on_ground = False
+        # N of a step belongs to its midpoint; N = 0 lies between the last two midpoints.
+        last, fy = float(s["last_fy"]), float(s["fy_try"])
+        frac = last / (last - fy) if last > 0.0 else 0.0
+        self.lift_off_time = max(self.time - 0.5 * dt + frac * dt, 0.0)
+        self.lift_off_angle = body.angle + body.angular_velocity * (frac - 0.5) * dt
+        self.flight_height = self.height_function()
+        s["last_fy"] = 0.0
 
     # ------------------------------------------------------------------ queries
     def state(self) -> RodState:
