@@ -30,14 +30,26 @@ from agents.evaluate import evaluate, start_angle_range
 from agents.train import train
 
 # The configurations whose best run of each algo is shipped in agents/pretrained/.
-EXPORTED_CONFIGS = ("Jump-v0", "RodJump-v0", "RodJump-v0-random-start")
+EXPORTED_CONFIGS = (
+    "Jump-v0",
+    "RodJump-v0",
+    "RodJump-v0-random-start",
+    "AnkleJump-v0-A",
+    "AnkleJump-v0-B",
+    "AnkleJump-v0-C",
+)
 
 # Runs with random start angles are scored from this many evenly spaced start angles (the
 # target is a fraction of the optimum *from each start*).
 START_ANGLE_GRID = 32
 
 # The targets of the RL baselines (% of the optimum; issue 6), drawn on the learning curves.
-TARGETS = {"Jump-v0": 90.0, "RodJump-v0": 99.0, "RodJump-v0-random-start": 97.0}
+TARGETS = {
+    "Jump-v0": 90.0,
+    "RodJump-v0": 99.0,
+    "RodJump-v0-random-start": 97.0,
+    **{f"AnkleJump-v0-{m}": 98.0 for m in "ABC"},  # issue 17
+}
 
 
 def replace_record(records: list[dict], rec: dict) -> list[dict]:
@@ -219,9 +231,13 @@ def table(records: list[dict]) -> str:
 
 
 def export_pretrained(
-    records: list[dict], out: Path = Path("agents/pretrained"), episodes: int = 5
+    records: list[dict],
+    out: Path = Path("agents/pretrained"),
+    episodes: int = 5,
+    configs: tuple[str, ...] = EXPORTED_CONFIGS,
 ) -> list[Path]:
-    """Copy the best run of each (config, algo) into ``agents/pretrained/<config>-<algo>/``.
+    """Copy the best run of each (config, algo) of ``configs`` (those of EXPORTED_CONFIGS)
+    into ``agents/pretrained/<config>-<algo>/``.
 
     The folder holds ``model.zip`` (the run's best model), ``vecnormalize.pkl``,
     ``config.yml`` and ``evaluation.json`` (the deterministic evaluation it reproduces).
@@ -230,7 +246,7 @@ def export_pretrained(
 
     best: dict[tuple[str, str], dict] = {}
     for r in records:
-        if r["config"] not in EXPORTED_CONFIGS:
+        if r["config"] not in EXPORTED_CONFIGS or r["config"] not in configs:
             continue
         key = (r["config"], r["algo"])
         if key not in best or r["fraction_of_optimal"] > best[key]["fraction_of_optimal"]:
@@ -267,7 +283,9 @@ def reevaluate_pretrained(out: Path = Path("agents/pretrained"), episodes: int =
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--configs", nargs="+", default=["RodJump-v0"])
+    ap.add_argument(
+        "--configs", nargs="+", default=None, help="default: RodJump-v0 (with --export: all)"
+    )
     ap.add_argument("--algos", nargs="+", default=["ppo", "sac"])
     ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     ap.add_argument("--timesteps", type=int, default=None)
@@ -305,7 +323,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{platform.machine()} {platform.processor() or ''}".strip() + f" {os.cpu_count()}-core"
     )
     if args.export:
-        export_pretrained(records)
+        export_pretrained(records, configs=tuple(args.configs or EXPORTED_CONFIGS))
         return 0
     if args.reevaluate:
         reevaluate_pretrained()
@@ -324,7 +342,7 @@ def main(argv: list[str] | None = None) -> int:
         write_outputs(records, args.out)
         print(json.dumps({k: v for k, v in rec.items() if k != "learning_curve"}))
         return 0
-    for config in args.configs:
+    for config in args.configs or ["RodJump-v0"]:
         for algo in args.algos:
             for seed in args.seeds:
                 t0 = time.time()

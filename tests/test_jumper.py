@@ -17,7 +17,7 @@ from envs.jumper.env import JumpEnv
 from envs.jumper.posture import posture_angles, standing_com_height
 from envs.jumper.schedule import EXTENSOR_PUSH, SwitchSchedule
 from envs.jumper.sim import simulate
-from envs.jumper.simulator import JumperSimulator
+from envs.jumper.simulator import DEFAULT_PHYSICS_DT_S, JumperSimulator
 
 JUMP = EXTENSOR_PUSH  # a fixed schedule that jumps (envs.jumper.schedule)
 
@@ -77,8 +77,9 @@ def _pymunk_joint_gaps(sim: JumperSimulator) -> list[float]:
 
 
 def test_joint_gaps_stay_below_01_mm_and_the_kernel_measures_them():
-    """The gap the kernel checks every step (max_joint_gap) is pymunk's, and stays small."""
-    sim = JumperSimulator(5e-4)
+    """The gap the kernel checks every step (max_joint_gap) is pymunk's, and stays small at
+    the default step and solver iterations."""
+    sim = JumperSimulator()
     sim.reset(posture_angles("squat"))
     worst = 0.0
     for k in range(2000):
@@ -94,8 +95,9 @@ def test_joint_gaps_stay_below_01_mm_and_the_kernel_measures_them():
 
 
 def test_physics_dt_convergence_of_jump_height():
-    """The default step (0.5 ms) is within 0.5 % of a 4x smaller step."""
-    h = [simulate(JUMP, physics_dt=dt, record=False).jump_height for dt in (5e-4, 1.25e-4)]
+    """The default step (1 ms) is within 0.5 % of the height at 0.125 ms (measured -0.23 %)."""
+    steps = (DEFAULT_PHYSICS_DT_S, 1.25e-4)
+    h = [simulate(JUMP, physics_dt=dt, record=False).jump_height for dt in steps]
     assert abs(h[0] / h[1] - 1) < 5e-3
 
 
@@ -124,10 +126,13 @@ def test_jump_height_is_nearly_continuous_as_lift_off_moves_between_physics_step
 def test_lift_off_time_converges_with_the_physics_step():
     t = [simulate(JUMP, physics_dt=dt, record=False).lift_off_time for dt in (5e-4, 6.25e-5)]
     assert abs(t[0] - t[1]) < 0.5e-3
+    # and at the default step within one step of the finest (measured 0.67 ms at 1 ms)
+    t_default = simulate(JUMP, physics_dt=DEFAULT_PHYSICS_DT_S, record=False).lift_off_time
+    assert abs(t_default - t[1]) < DEFAULT_PHYSICS_DT_S
 
 
 def test_a_reset_simulator_runs_like_a_new_one_bit_for_bit():
-    sim = JumperSimulator(5e-4)
+    sim = JumperSimulator()  # the default physics step, as the fresh one below
     simulate(JUMP, posture="deep", sim=sim)
     reused = simulate(JUMP, posture="squat", sim=sim)
     fresh = simulate(JUMP, posture="squat")

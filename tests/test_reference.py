@@ -10,6 +10,7 @@ import pytest
 
 from envs.jumper.muscle_params import MUSCLES
 from envs.jumper.sim import simulate
+from envs.jumper.simulator import DEFAULT_PHYSICS_DT_S
 from optimal.env_replay import replay
 from optimal.reference import REFERENCE_DIR, load_reference
 from optimal.switch_times import params_to_schedule, schedule_to_params
@@ -30,6 +31,16 @@ def test_reference_reproduces_its_stated_height(posture):
     assert tr.jump_height == pytest.approx(ref.jump_height, rel=1e-3)
     assert tr.lift_off_time == pytest.approx(ref.lift_off_time, abs=2 * ref.physics_dt)
     assert ref.env_id == "Jump-v0" and ref.env_version == 0
+    assert ref.physics_dt == DEFAULT_PHYSICS_DT_S, "solved at another physics step than the env's"
+
+
+def test_a_reference_warm_starts_a_solve_with_its_height_on_the_current_model():
+    from optimal.bangbang import _warm_start
+
+    ref = load_reference("Jump-v0", "squat")
+    start = _warm_start(ref.path, "squat")
+    assert start.seed == -1 and start.jump_height == pytest.approx(ref.jump_height, rel=1e-9)
+    np.testing.assert_allclose(start.x, schedule_to_params(ref.schedule, 2))
 
 
 def test_excitation_is_bang_bang_in_muscle_order():

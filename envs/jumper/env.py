@@ -150,7 +150,7 @@ class JumpEnv(gym.Env):
     | keyword           | default  | unit | meaning                                    |
     |-------------------|----------|------|--------------------------------------------|
     | control_dt        | 0.01     | s    | control step, ``env.unwrapped.dt``         |
-    | physics_dt        | 5e-4     | s    | pymunk step; control_dt must be a multiple |
+    | physics_dt        | 1e-3     | s    | pymunk step; control_dt must be a multiple |
     | posture           | "squat"  | -    | default start posture                      |
     | reward_mode       | "dense"  | -    | "dense" or "sparse"                        |
     | reset_noise_scale | 0.0      | deg  | uniform joint-angle noise at reset         |
@@ -174,7 +174,11 @@ class JumpEnv(gym.Env):
       squat changed from a 29.45 cm countermovement jump lifting off at 0.79 s to a
       37.69 cm one lifting off at 0.67 s (preferred 29.38 -> 32.28 cm, deep 29.33 ->
       38.53 cm); the shipped references, reports, behaviour fixture, reward_threshold
-      (0.522 -> 0.601) and pretrained agents' scores were regenerated on it.
+      (0.522 -> 0.601) and pretrained agents' scores were regenerated on it.  Then the
+      physics step 0.5 ms -> 1 ms and the solver iterations 60 -> 30 (docs/speed.md: the
+      squat optimum moves by -0.04 %, a third of the cost per control step); the references
+      were solved again: squat 37.69 cm (unchanged), preferred 32.28 -> 37.92 cm and deep
+      38.53 -> 39.04 cm (better optima found by the solve, not made by the step).
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}

@@ -56,9 +56,10 @@ from envs.jumper.posture import (
 from envs.jumper.space import build_space, pose
 from envs.jumper.static import static_optimization
 
-# Chosen by the convergence study (scripts/jumper_convergence.py, tests/test_jumper.py): the
-# jump height at 0.5 ms is within 0.5 % of the height at 0.125 ms.
-DEFAULT_PHYSICS_DT_S = 5e-4
+# Chosen by the convergence study (scripts/jumper_convergence.py, tests/test_jumper.py,
+# docs/speed.md): at 1 ms the jump height is within 0.5 % of the height at 0.125 ms (the squat
+# optimum -0.04 %, a fixed extensor push -0.23 %); it halves the cost of 0.5 ms.
+DEFAULT_PHYSICS_DT_S = 1e-3
 PRIME_STEPS = 30  # undone solver steps at reset that converge the warm start (_prime_solver)
 # Failure thresholds: a blow-up ends the simulation with a reason (JumperSimulator.failure).
 MAX_JOINT_GAP_M = 5e-3

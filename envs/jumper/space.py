@@ -19,7 +19,9 @@ from envs.ground.contact import heel_stop, joint, new_space, toe_pin
 from envs.jumper.body import BodyParameters
 from envs.jumper.posture import chain_points
 
-SOLVER_ITERATIONS = 60  # enough for joint gaps << 0.1 mm (tests/test_jumper.py)
+# 30 moves the squat optimum's height by 3e-6 relative against 60 at 1 ms, and joint gaps stay
+# << 0.1 mm (tests/test_jumper.py); 20 moved a fixed push by 0.7 % (docs/speed.md).
+SOLVER_ITERATIONS = 30
 
 
 def build_space(body: BodyParameters) -> tuple[pymunk.Space, list[pymunk.Body]]:

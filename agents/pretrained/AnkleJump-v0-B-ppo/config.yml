@@ -1,0 +1,34 @@
+config_name: AnkleJump-v0-B
+env_id: AnkleJump-v0
+algo: ppo
+seed: 0
+timesteps: 600000
+hyperparams:
+  base_env: AnkleJump-v0
+  n_timesteps: 600000
+  n_envs: 4
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 256
+  gamma: 1.0
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 0.0003
+  clip_range: 0.2
+  normalize: true
+  time_feature: true
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    log_std_init: -0.5
+  env_kwargs:
+    model: B
+run:
+  eval_freq: 10000
+  eval_episodes: 5
+  save_freq: 10000
+git_revision: 5a8e1b96feb152926a9a3d9fb9da0abb358d3ad1 (dirty)
+command: python -m agents.train --env AnkleJump-v0-B --algo ppo --seed 0 --timesteps
+  600000
