@@ -151,19 +151,20 @@ class NativeVectorEnv(VectorEnv):
     def _add_info(
         self, vector_infos: dict[str, Any], env_info: dict[str, Any], env_num: int
     ) -> dict[str, Any]:
-        """Gymnasium's batching of infos, except that a key whose values differ in type
-        between sub-envs (a float in one, None in another: ``lift_off_time`` when one jumps
-        and one collapses in the same step) becomes an object array instead of an error."""
-        for key, value in env_info.items():
-            array = vector_infos.get(key)
-            if (
-                isinstance(array, np.ndarray)
-                and array.dtype != object
-                and not isinstance(value, (np.ndarray, dict))
-                and not _fits(value, array.dtype)
-            ):
-                vector_infos[key] = array.astype(object)
-        return super()._add_info(vector_infos, env_info, env_num)
+        """Gymnasium's batching of infos, except that a key whose array cannot hold a
+        sub-env's value (a string where numbers were) becomes an object array instead of an
+        error."""
+        try:
+            return super()._add_info(vector_infos, env_info, env_num)
+        except (TypeError, ValueError):  # a value the key's array cannot hold: make it objects
+            for key, value in env_info.items():
+                array = vector_infos.get(key)
+                if isinstance(array, np.ndarray) and not isinstance(value, (np.ndarray, dict)):
+                    try:
+                        np.asarray(value).astype(array.dtype)  # what storing it would do
+                    except (TypeError, ValueError):
+                        vector_infos[key] = array.astype(object)
+            return super()._add_info(vector_infos, env_info, env_num)
 
     def render(self) -> tuple[Any, ...] | None:
         return tuple(env.render() for env in self.envs)
@@ -171,14 +172,6 @@ class NativeVectorEnv(VectorEnv):
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:
             env.close()
-
-
-def _fits(value: Any, dtype: np.dtype) -> bool:
-    """Whether ``value`` can be stored in an array of ``dtype`` as Gymnasium batches it."""
-    if value is None or isinstance(value, str):
-        return False
-    kind = np.dtype(type(value)).kind if isinstance(value, (bool, int, float, np.number)) else "O"
-    return kind == dtype.kind or (kind in "iub" and dtype.kind in "iuf")
 
 
 def check_num_envs(num_envs: Any) -> int:
