@@ -202,3 +202,36 @@ def _reset_mask(mask: Any, n: int) -> np.ndarray:
     if not mask.any():
         raise ValueError("options['reset_mask'] must select at least one sub-env")
     return mask
+
+
+class BatchedVectorEnv(NativeVectorEnv):
+    """A native vector env of ``env_class`` sub-envs whose simulators ``batch_class`` steps
+    together (``envs.ground.batch``); the subclass names the two and the shape of a control.
+
+    Args:
+        num_envs: number of sub-envs.
+        autoreset_mode, max_episode_steps: as :class:`NativeVectorEnv`.
+        env_kwargs: keywords of every sub-env.
+    """
+
+    env_class: type
+    batch_class: type
+    control_shape: tuple[int, ...] = ()
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+        max_episode_steps: int | None = None,
+        **env_kwargs: Any,
+    ) -> None:
+        envs = [self.env_class(**env_kwargs) for _ in range(check_num_envs(num_envs))]
+        super().__init__(envs, autoreset_mode, max_episode_steps)
+        self._batch = self.batch_class([env.sim for env in self.envs])
+        self._controls = np.zeros((num_envs, *self.control_shape))
+
+    def _physics(self, active: np.ndarray, controls: list[Any]) -> None:
+        for i, control in enumerate(controls):
+            if control is not None:
+                self._controls[i] = control
+        self._batch.run(self._controls, active, self.envs[0].n_substeps)

@@ -225,11 +225,7 @@ def run_batch(n_steps, active, us, no_switch, on_ground, chips, batch_addresses,
     """:func:`run_kernel` for each simulator ``i`` with ``active[i]``, in one call, on row
     ``i`` of each stacked argument (``envs.ankle.batch``): each steps exactly as alone.
     ``us`` (n,) holds each one's excitation; ``taken``/``events`` receive the results."""
-    for i in range(active.shape[0]):
-        if not active[i]:
-            taken[i] = 0
-            events[i] = Event.RAN
-            continue
+    for i in np.flatnonzero(active):  # the others keep taken 0 and Event.RAN (the caller's)
         batch, count = batch_view(batch_addresses[i], batch_rows[i], count_addresses[i])
         u = us[i : i + 1]
         taken[i], events[i] = run_kernel(

@@ -39,7 +39,7 @@ from envs.ground.contact import (
     read_momentum,
     toe_pin,
 )
-from envs.ground.lift_off import give_back, pin_release
+from envs.ground.lift_off import KernelEvents, give_back, pin_release
 
 # Chosen by the convergence study (scripts/ankle_convergence.py, docs/ankle-jump.md): at
 # 0.25 ms the three-phase optimum's height is within 0.1 % of the reduced-coordinate ODE's
@@ -72,7 +72,7 @@ def body_poses(theta1: float, theta2: float, b: AnkleBody) -> np.ndarray:
     return np.array([[*foot, math.pi - theta1], [*body, theta2]])
 
 
-class AnkleSimulator:
+class AnkleSimulator(KernelEvents):
     """The two-segment jumper in pymunk, advanced in fixed physics steps.
 
     Args:
@@ -82,6 +82,9 @@ class AnkleSimulator:
         actuator: plantarflexor parameters (torque-angle curve, tau, b, k_s, k_T0).
         lean_deg: initial forward lean of the body from vertical (``reset`` changes it).
     """
+
+    FAILURES = _FAILURES
+    LIFT_OFF_EVENT = Event.LIFT_OFF
 
     def __init__(
         self,
@@ -312,15 +315,6 @@ class AnkleSimulator:
             if not go_on:
                 break
         return done
-
-    def after_kernel(self, event: int) -> bool:
-        """Act on the event a kernel call ended with (lift-off: leave the ground; a failure:
-        record its reason); whether stepping may go on (only after a lift-off)."""
-        if event == Event.LIFT_OFF:
-            self._lift_off()
-            return True
-        self.failure = _FAILURES.get(event)
-        return False
 
     def _lift_off(self) -> None:
         """Leave the ground (``envs.ground.lift_off``): the pin's pull after the

@@ -68,6 +68,8 @@ class SimulatorBatch:
             self._on_ground[i] = sim.on_ground
             if sim.record_log:
                 sim._log.append(self._log_entry(controls[i], n_steps))
+        self.taken[:] = 0
+        self.events[:] = self.RAN
         self._kernel(controls, active, n_steps)
         self._finish(controls, active, n_steps)
 

@@ -59,3 +59,23 @@ def give_back(release: PinRelease, bodies, cbodies) -> None:
     for b, cbody in zip(bodies, cbodies, strict=True):
         p, v = b.position, b.velocity
         set_body_state(int(cbody), p.x + r.dx, p.y + r.dy, v.x + r.dvx, v.y + r.dvy)
+
+
+class KernelEvents:
+    """Mixin of the footed simulators: what the event a kernel call ended with means.
+
+    The simulator names its failures (``FAILURES``: event -> ``info["failure"]`` text) and
+    its lift-off event, and has ``_lift_off`` (leave the ground) and a ``failure`` attribute.
+    """
+
+    FAILURES: dict = {}
+    LIFT_OFF_EVENT: int = 1
+
+    def after_kernel(self, event: int) -> bool:
+        """Act on the event (lift-off: leave the ground; a failure: record its reason);
+        whether stepping may go on (only after a lift-off)."""
+        if event == self.LIFT_OFF_EVENT:
+            self._lift_off()
+            return True
+        self.failure = self.FAILURES.get(event)
+        return False

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from envs.ground.chipmunk import (
@@ -267,11 +268,7 @@ def run_batch(
     exactly as it would alone.  ``us`` (n, 8) holds each one's excitations for all its steps;
     its batch reader is reached through addresses (``envs.ground.chipmunk.batch_view``);
     ``taken[i]`` and ``events[i]`` receive what ``run_kernel`` returned."""
-    for i in range(active.shape[0]):
-        if not active[i]:
-            taken[i] = 0
-            events[i] = Event.RAN
-            continue
+    for i in np.flatnonzero(active):  # the others keep taken 0 and Event.RAN (the caller's)
         batch, count = batch_view(batch_addresses[i], batch_rows[i], count_addresses[i])
         u = us[i : i + 1]
         taken[i], events[i] = run_kernel(

@@ -24,7 +24,7 @@ import numpy as np
 from envs.constants import GRAVITY
 from envs.ground import chipmunk
 from envs.ground.chipmunk import ANGLE, OMEGA
-from envs.ground.lift_off import give_back, pin_release
+from envs.ground.lift_off import KernelEvents, give_back, pin_release
 from envs.jumper import kernel
 from envs.jumper.body import (
     PANDY_BODY,
@@ -90,7 +90,7 @@ def model_record(body: BodyParameters, physics_dt: float) -> np.ndarray:
     return model
 
 
-class JumperSimulator:
+class JumperSimulator(KernelEvents):
     """The jumper in pymunk, advanced in fixed physics steps.
 
     Args:
@@ -99,6 +99,9 @@ class JumperSimulator:
         muscle_params: musculotendon parameters.
         initial_posture: the posture the simulator starts in (``reset`` changes it).
     """
+
+    FAILURES = _FAILURES
+    LIFT_OFF_EVENT = Event.LIFT_OFF
 
     def __init__(
         self,
@@ -396,15 +399,6 @@ class JumperSimulator:
             if not go_on:
                 break
         return done
-
-    def after_kernel(self, event: int) -> bool:
-        """Act on the event a kernel call ended with (lift-off: leave the ground; a failure:
-        record its reason); whether stepping may go on (only after a lift-off)."""
-        if event == Event.LIFT_OFF:
-            self._lift_off()
-            return True
-        self.failure = _FAILURES.get(event)
-        return False
 
     def _inputs(self, u_before, u_after, t_switch, n_steps):
         """The excitation inputs as float arrays of (1, 8) or (n_steps, 8); checked."""

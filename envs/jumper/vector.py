@@ -3,43 +3,23 @@
     envs = gymnasium.make_vec("Jump-v0", num_envs=16, vectorization_mode="vector_entry_point")
 
 Each sub-env is a :class:`envs.jumper.env.JumpEnv` with the keywords given; the physics of a
-step runs for all of them in ``envs.jumper.batch.JumperBatch`` (semantics:
-``envs._vector``).
+step runs for all of them in ``envs.jumper.batch.JumperBatch`` (semantics: ``envs._vector``).
 """
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
-from gymnasium.vector import AutoresetMode
-
-from envs._vector import NativeVectorEnv, check_num_envs
+from envs._vector import BatchedVectorEnv
 from envs.jumper.batch import JumperBatch
 from envs.jumper.env import JumpEnv
 from envs.jumper.muscle_params import N_MUSCLES
 
 
-class JumpVectorEnv(NativeVectorEnv):
+class JumpVectorEnv(BatchedVectorEnv):
     """N ``Jump-v0`` jumpers (keywords as :class:`JumpEnv`'s, the same for all)."""
 
-    def __init__(
-        self,
-        num_envs: int = 1,
-        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
-        max_episode_steps: int | None = None,
-        **env_kwargs: Any,
-    ) -> None:
-        envs = [JumpEnv(**env_kwargs) for _ in range(check_num_envs(num_envs))]
-        super().__init__(envs, autoreset_mode, max_episode_steps)
-        self._batch = JumperBatch([env.sim for env in self.envs])
-        self._excitations = np.zeros((num_envs, N_MUSCLES))
-
-    def _physics(self, active: np.ndarray, controls: list[Any]) -> None:
-        for i, u in enumerate(controls):
-            if u is not None:
-                self._excitations[i] = u
-        self._batch.run(self._excitations, active, self.envs[0].n_substeps)
+    env_class = JumpEnv
+    batch_class = JumperBatch
+    control_shape = (N_MUSCLES,)  # the excitations
 
 
 __all__ = ["JumpVectorEnv"]

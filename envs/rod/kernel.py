@@ -120,11 +120,7 @@ def run_batch(n_steps, active, torques, on_ground, chips, batch_addresses, batch
               count_addresses, model, states, taken, events):  # fmt: skip
     """:func:`run_kernel` for each rod ``i`` with ``active[i]``, on row ``i`` of each stacked
     argument (``envs.rod.batch``): each steps exactly as alone."""
-    for i in range(active.shape[0]):
-        if not active[i]:
-            taken[i] = 0
-            events[i] = Event.RAN
-            continue
+    for i in np.flatnonzero(active):  # the others keep taken 0 and Event.RAN (the caller's)
         batch, count = batch_view(batch_addresses[i], batch_rows[i], count_addresses[i])
         taken[i], events[i] = run_kernel(
             n_steps, torques[i], on_ground[i], chips[i : i + 1], count, batch, model,

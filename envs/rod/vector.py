@@ -8,36 +8,17 @@ step runs for all of them in ``envs.rod.batch.RodBatch`` (semantics: ``envs._vec
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
-from gymnasium.vector import AutoresetMode
-
-from envs._vector import NativeVectorEnv, check_num_envs
+from envs._vector import BatchedVectorEnv
 from envs.rod.batch import RodBatch
 from envs.rod.env import RodJumpEnv
 
 
-class RodJumpVectorEnv(NativeVectorEnv):
-    """N ``RodJump-v0`` rods (keywords as :class:`RodJumpEnv`'s, the same for all)."""
+class RodJumpVectorEnv(BatchedVectorEnv):
+    """N ``RodJump-v0`` rods (keywords as :class:`RodJumpEnv`'s, the same for all); the
+    control is the generator torque."""
 
-    def __init__(
-        self,
-        num_envs: int = 1,
-        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
-        max_episode_steps: int | None = None,
-        **env_kwargs: Any,
-    ) -> None:
-        envs = [RodJumpEnv(**env_kwargs) for _ in range(check_num_envs(num_envs))]
-        super().__init__(envs, autoreset_mode, max_episode_steps)
-        self._batch = RodBatch([env.sim for env in self.envs])
-        self._torques = np.zeros(num_envs)
-
-    def _physics(self, active: np.ndarray, controls: list[Any]) -> None:
-        for i, torque in enumerate(controls):
-            if torque is not None:
-                self._torques[i] = torque
-        self._batch.run(self._torques, active, self.envs[0].n_substeps)
+    env_class = RodJumpEnv
+    batch_class = RodBatch
 
 
 __all__ = ["RodJumpVectorEnv"]
