@@ -1,7 +1,8 @@
 """The native vector env: N jumpers of one kind whose physics runs in one compiled call.
 
 ``gymnasium.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point")`` builds a
-subclass (``envs.jumper.vector``).  Each sub-env is the single env itself (reset, the action
+:class:`BatchedVectorEnv` subclass (``envs.jumper.vector``, ``envs.ankle.vector``,
+``envs.rod.vector``).  Each sub-env is the single env itself (reset, the action
 check, reward, ends and info are its own code: a step is its ``_control(action)``, the physics,
 then its ``_conclude_step(control)``); only the physics of a step is batched, through the
 subclass's :meth:`NativeVectorEnv._physics`.  So each sub-env's trajectory is bit for bit
