@@ -169,13 +169,7 @@ def _ankle_figures(plt, env, t, act, out: Path, stem: str, opt_frames: list) -> 
     ax.step(np.arange(k) * ref.control_dt, ref.excitation_control[:k], where="post",
             color="0.6", label="optimum")  # fmt: skip
     ax.step(t, act[:, 0], where="post", color="C3", label="policy")
-    ax.set_ylabel("excitation u")
-    ax.set_xlabel("time (s)")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / f"{stem}_excitation.png", dpi=90)
-    plt.close(fig)
-    return [f"![excitation]({stem}_excitation.png)", ""]
+    return _saved_against_time(plt, fig, ax, "excitation u", out, stem, "excitation")
 
 
 def _rod_figures(plt, env, ep, t, act, out: Path, stem: str, opt_frames: list) -> list[str]:
@@ -188,13 +182,19 @@ def _rod_figures(plt, env, ep, t, act, out: Path, stem: str, opt_frames: list) -
     ax.step(t, act[:, 0], where="post", label="policy")
     data, _ = rollout(renv, OptimalRodPolicy(renv.params), ep["start_angle"] or 0.0, opt_frames)
     ax.step(data[:, 0], data[:, 2], where="pre", ls=":", label="exact optimum")
-    ax.set_ylabel("torque / T_max")
+    return _saved_against_time(plt, fig, ax, "torque / T_max", out, stem, "torque")
+
+
+def _saved_against_time(plt, fig, ax, ylabel: str, out: Path, stem: str, name: str) -> list[str]:
+    """Label a policy-against-optimum plot over time, save it as ``<stem>_<name>.png`` in
+    ``out`` and return the report's lines for it."""
+    ax.set_ylabel(ylabel)
     ax.set_xlabel("time (s)")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(out / f"{stem}_torque.png", dpi=90)
+    fig.savefig(out / f"{stem}_{name}.png", dpi=90)
     plt.close(fig)
-    return [f"![torque]({stem}_torque.png)", ""]
+    return [f"![{name}]({stem}_{name}.png)", ""]
 
 
 def _seconds(t: float | None) -> str:

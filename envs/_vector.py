@@ -149,24 +149,6 @@ class NativeVectorEnv(VectorEnv):
             infos,
         )
 
-    def _add_info(
-        self, vector_infos: dict[str, Any], env_info: dict[str, Any], env_num: int
-    ) -> dict[str, Any]:
-        """Gymnasium's batching of infos, except that a key whose array cannot hold a
-        sub-env's value (a string where numbers were) becomes an object array instead of an
-        error."""
-        try:
-            return super()._add_info(vector_infos, env_info, env_num)
-        except (TypeError, ValueError):  # a value the key's array cannot hold: make it objects
-            for key, value in env_info.items():
-                array = vector_infos.get(key)
-                if isinstance(array, np.ndarray) and not isinstance(value, (np.ndarray, dict)):
-                    try:
-                        np.asarray(value).astype(array.dtype)  # what storing it would do
-                    except (TypeError, ValueError):
-                        vector_infos[key] = array.astype(object)
-            return super()._add_info(vector_infos, env_info, env_num)
-
     def render(self) -> tuple[Any, ...] | None:
         return tuple(env.render() for env in self.envs)
 

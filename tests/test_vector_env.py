@@ -158,16 +158,3 @@ def test_native_vector_env_bad_input(env_id: str) -> None:
     with pytest.raises(ValueError, match="num_envs"):
         gym.make_vec(env_id, num_envs=0, vectorization_mode="vector_entry_point")
 
-
-def test_native_vector_env_batches_an_info_key_of_mixed_types_as_objects():
-    """Where Gymnasium's batching would raise (a string after a number), the key becomes an
-    object array; a None after a float reads NaN, as Gymnasium's own batching gives."""
-    vec = gym.make_vec("Jump-v0", num_envs=3, vectorization_mode="vector_entry_point").unwrapped
-    infos = vec._add_info({}, {"failure": 1.5, "lift_off_time": 0.5}, 0)
-    infos = vec._add_info(infos, {"failure": "state not finite", "lift_off_time": None}, 1)
-    assert infos["failure"].dtype == object and list(infos["failure"][:2]) == [
-        1.5,
-        "state not finite",
-    ]
-    assert infos["lift_off_time"][0] == 0.5 and np.isnan(infos["lift_off_time"][1])
-    assert infos["_failure"].tolist() == [True, True, False]

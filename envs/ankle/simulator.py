@@ -30,6 +30,7 @@ from envs.ankle.kernel import MODEL_DTYPE, SAMPLE_DTYPE, STATE_DTYPE, Event
 from envs.ankle.params import MODELS, ZWL_ACTUATOR, ZWL_BODY, AnkleActuator, AnkleBody
 from envs.constants import GRAVITY
 from envs.ground import chipmunk
+from envs.ground.batch import adopt
 from envs.ground.chipmunk import ANGLE, OMEGA
 from envs.ground.contact import (
     HEEL_STOP_ERROR_BIAS,
@@ -127,10 +128,7 @@ class AnkleSimulator(KernelEvents):
     def use_storage(self, state: np.ndarray) -> None:
         """Keep the state in the caller's (1,) ``STATE_DTYPE`` view from now on (its current
         values copied in): a row of ``envs.ankle.batch``'s stacked states."""
-        if state.shape != (1,) or state.dtype != STATE_DTYPE:
-            raise ValueError("use_storage needs a (1,) STATE_DTYPE view")
-        state[...] = self._state
-        self._state = state
+        self._state = adopt(self._state, state)
         self._view_state()
 
     def _model_record(self) -> np.ndarray:

@@ -94,3 +94,15 @@ def check_same_constants(sims: Sequence[Any], constants: dict[str, Any]) -> None
         first = get(sims[0]).tobytes()
         if any(get(sim).tobytes() != first for sim in sims[1:]):
             raise ValueError(f"the simulators of a SimulatorBatch must share {what}")
+
+
+def adopt(current: np.ndarray, storage: np.ndarray) -> np.ndarray:
+    """``storage`` holding ``current``'s values, for a simulator's ``use_storage`` to keep from
+    now on; ValueError unless it has the same shape and dtype."""
+    if storage.shape != current.shape or storage.dtype != current.dtype:
+        raise ValueError(
+            f"use_storage needs a {current.shape} array of the simulator's dtype, got "
+            f"{storage.shape} of {storage.dtype}"
+        )
+    storage[...] = current
+    return storage

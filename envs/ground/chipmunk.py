@@ -150,6 +150,7 @@ class BodyBatch:
         self.data_address = address(data)
         self._array = self._buffer._float_arr  # pmFloatArray {int num; int max; double *arr}
         self.count = np.frombuffer(ffi.buffer(self._array, 4), dtype=np.int32)
+        self._count_address = self.count.ctypes.data
         self._pointer = None
         self.values = np.zeros((0, N_BODY_COLUMNS))  # viewed by the first fill
         self.fill()
@@ -165,12 +166,14 @@ class BodyBatch:
             self._pointer = self._array.arr
             raw = ffi.buffer(self._array.arr, 8 * n)
             self.values = np.frombuffer(raw, dtype=np.float64).reshape(-1, N_BODY_COLUMNS)
+            self._addresses = (self.values.ctypes.data, n // N_BODY_COLUMNS, self._count_address)
         return self.values
 
     def addresses(self) -> tuple[int, int, int]:
         """(address of :attr:`values`, its rows, address of :attr:`count`), for
-        :func:`batch_view`; valid until the next :meth:`fill` in Python."""
-        return self.values.ctypes.data, self.values.shape[0], self.count.ctypes.data
+        :func:`batch_view`; valid until the next :meth:`fill` in Python (which remakes them
+        only when pymunk moved the array)."""
+        return self._addresses
 
 
 @intrinsic

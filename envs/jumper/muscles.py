@@ -31,6 +31,8 @@ import math
 import numpy as np
 from numba import njit
 
+from envs.ground.batch import adopt
+
 from .fibre import MODE_ISOMETRIC, MODE_STEP, solve_fibre
 from .geometry import geometry_kernel, geometry_table
 from .muscle_params import N_MUSCLES, PANDY_MUSCLES, MuscleParameters
@@ -218,11 +220,7 @@ class MuscleSet:
         """Keep the state and outputs in the caller's arrays from now on (their current values
         copied in): ``state`` (2, 8) float64 and ``outputs`` a (1,) ``MUSCLE_OUTPUT_DTYPE``
         view, e.g. rows of the stacked arrays of ``envs.jumper.batch``."""
-        if state.shape != self.state.shape or outputs.dtype != MUSCLE_OUTPUT_DTYPE:
-            raise ValueError("use_storage needs a (2, 8) state and a MUSCLE_OUTPUT_DTYPE record")
-        state[...] = self.state
-        outputs[...] = self.outputs
-        self.state, self.outputs = state, outputs
+        self.state, self.outputs = adopt(self.state, state), adopt(self.outputs, outputs)
         self._view_outputs()
 
     def init_isometric(self, q: np.ndarray, activation: np.ndarray | float) -> None:

@@ -23,6 +23,7 @@ import numpy as np
 
 from envs.constants import GRAVITY
 from envs.ground import chipmunk
+from envs.ground.batch import adopt
 from envs.ground.chipmunk import ANGLE, OMEGA
 from envs.ground.lift_off import KernelEvents, give_back, pin_release
 from envs.jumper import kernel
@@ -146,10 +147,7 @@ class JumperSimulator(KernelEvents):
         """Keep the body state (a (1,) ``BODY_STATE_DTYPE`` view) and the muscles' state and
         outputs (``MuscleSet.use_storage``) in the caller's arrays from now on, their current
         values copied in: the rows of ``envs.jumper.batch``'s stacked arrays."""
-        if state.shape != (1,) or state.dtype != BODY_STATE_DTYPE:
-            raise ValueError("use_storage needs a (1,) BODY_STATE_DTYPE view for the state")
-        state[...] = self._state
-        self._state = state
+        self._state = adopt(self._state, state)
         self._view_state()
         self.muscles.use_storage(muscle_state, muscle_outputs)
 

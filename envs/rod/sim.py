@@ -28,6 +28,7 @@ import pymunk
 
 from envs.constants import GRAVITY
 from envs.ground import chipmunk
+from envs.ground.batch import adopt
 from envs.rod import kernel
 from envs.rod.kernel import MODEL_DTYPE, STATE_DTYPE, Event
 from envs.rod.params import RodParameters
@@ -81,10 +82,7 @@ class RodSimulator:
     def use_storage(self, state: np.ndarray) -> None:
         """Keep the state in the caller's (1,) ``STATE_DTYPE`` view from now on (its current
         values copied in): a row of ``envs.rod.batch``'s stacked states."""
-        if state.shape != (1,) or state.dtype != STATE_DTYPE:
-            raise ValueError("use_storage needs a (1,) STATE_DTYPE view")
-        state[...] = self._state
-        self._state = state
+        self._state = adopt(self._state, state)
 
     @property
     def time(self) -> float:
