@@ -157,4 +157,3 @@ def test_native_vector_env_bad_input(env_id: str) -> None:
         native.reset(seed=[1, 2, 3])
     with pytest.raises(ValueError, match="num_envs"):
         gym.make_vec(env_id, num_envs=0, vectorization_mode="vector_entry_point")
-
