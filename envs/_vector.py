@@ -23,6 +23,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from envs._infos import batch_infos
+
 
 class NativeVectorEnv(VectorEnv):
     """Base of the native vector envs.
@@ -85,12 +87,12 @@ class NativeVectorEnv(VectorEnv):
         seeds = _seeds(seed, self.num_envs)
         options = dict(options) if options else {}
         mask = _reset_mask(options.pop("reset_mask", None), self.num_envs)
-        infos: dict[str, Any] = {}
+        entries = []
         for i in np.flatnonzero(mask):
             self._obs[i], info = self.envs[i].reset(seed=seeds[i], options=options or None)
             self.sub_infos[i] = info
-            if self.batch_infos:
-                infos = self._add_info(infos, info, i)
+            entries.append((i, info))
+        infos = self._batched_infos(entries)
         self._terminations[mask] = self._truncations[mask] = self._autoreset[mask] = False
         self._elapsed[mask] = 0
         return self._obs.copy(), infos
@@ -104,7 +106,6 @@ class NativeVectorEnv(VectorEnv):
                 f"actions must have {self.num_envs} rows (one per sub-env), got shape "
                 f"{actions.shape}"
             )
-        infos: dict[str, Any] = {}
         if self.autoreset_mode == AutoresetMode.DISABLED and self._autoreset.any():
             raise RuntimeError(
                 f"sub-envs {np.flatnonzero(self._autoreset).tolist()} have finished; with "
@@ -112,11 +113,9 @@ class NativeVectorEnv(VectorEnv):
             )
         restart = self._autoreset if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
         active = ~restart if restart is not None else np.ones(self.num_envs, dtype=np.bool_)
-        # Every action is checked before any physics runs (a bad one leaves all unchanged).
-        controls = [
-            self.envs[i]._control(actions[i]) if active[i] else None for i in range(self.num_envs)
-        ]
+        controls = self._checked_controls(actions, active)
         self._physics(active, controls)
+        entries = []
         for i in range(self.num_envs):
             env = self.envs[i]
             if not active[i]:  # next-step autoreset: this step resets the finished sub-env
@@ -133,13 +132,12 @@ class NativeVectorEnv(VectorEnv):
                 self._rewards[i], self._terminations[i], self._truncations[i] = reward, term, trunc
                 self._obs[i] = obs
                 if self.autoreset_mode == AutoresetMode.SAME_STEP and (term or trunc):
-                    final = {"final_obs": obs, "final_info": info}
-                    infos = self._add_info(infos, final, i)
+                    entries.append((i, {"final_obs": obs, "final_info": info}))
                     self._obs[i], info = env.reset()
                     self._elapsed[i] = 0
             self.sub_infos[i] = info
-            if self.batch_infos:
-                infos = self._add_info(infos, info, i)
+            entries.append((i, info))
+        infos = self._batched_infos(entries)
         self._autoreset = self._terminations | self._truncations
         return (
             self._obs.copy(),
@@ -148,6 +146,22 @@ class NativeVectorEnv(VectorEnv):
             self._truncations.copy(),
             infos,
         )
+
+    def _checked_controls(self, actions: np.ndarray, active: np.ndarray) -> list[Any]:
+        """Each active sub-env's control (its ``_control`` of its action row; None if
+        inactive).  Every action is checked before any physics runs, so a bad one leaves all
+        sub-envs unchanged."""
+        return [
+            self.envs[i]._control(actions[i]) if active[i] else None for i in range(self.num_envs)
+        ]
+
+    def _batched_infos(self, entries: list[tuple[int, dict[str, Any]]]) -> dict[str, Any]:
+        """The infos of ``entries`` ((sub-env, info) in order) as Gymnasium's
+        ``VectorEnv._add_info`` adds them one by one (``envs._infos``); ``{}`` when
+        ``batch_infos`` is off."""
+        if not self.batch_infos:
+            return {}
+        return batch_infos(self.num_envs, entries, self._add_info)
 
     def render(self) -> tuple[Any, ...] | None:
         return tuple(env.render() for env in self.envs)
@@ -212,6 +226,23 @@ class BatchedVectorEnv(NativeVectorEnv):
         super().__init__(envs, autoreset_mode, max_episode_steps)
         self._batch = self.batch_class([env.sim for env in self.envs])
         self._controls = np.zeros((num_envs, *self.control_shape))
+
+    def _checked_controls(self, actions: np.ndarray, active: np.ndarray) -> list[Any]:
+        """As the base class's, with all rows checked and mapped at once (the sub-env's
+        ``_controls_of``) when they are finite real numbers of the action shape; otherwise
+        (to raise the sub-env's own error) row by row."""
+        if not (
+            actions.dtype.kind in "biuf"
+            and actions.shape == (self.num_envs, *self.single_action_space.shape)
+            and np.isfinite(actions).all()
+            and not any(self.envs[i]._done for i in np.flatnonzero(active))
+        ):
+            return super()._checked_controls(actions, active)
+        mapped = self.envs[0]._controls_of(actions[active].astype(np.float64))
+        controls: list[Any] = [None] * self.num_envs
+        for k, i in enumerate(np.flatnonzero(active)):
+            controls[i] = mapped[k].copy() if self.control_shape else float(mapped[k])
+        return controls
 
     def _physics(self, active: np.ndarray, controls: list[Any]) -> None:
         for i, control in enumerate(controls):

@@ -2,13 +2,14 @@
 
     python scripts/bench_jump.py [--seconds 10] [--no-vector] [--baseline DIR [--rounds 3]]
 
-Random actions, one process, the same run measures both (Hopper-v5 needs `pip install mujoco`;
-it is skipped with a note if absent).  Then the native vector envs
+Random actions (drawn up front, so the sampler is not timed), one process, the same run
+measures both, interleaved: each env one window per round, the best of 5 windows kept
+(Hopper-v5 needs `pip install mujoco`; it is skipped with a note if absent).  Then the native vector envs
 (``gym.make_vec(..., vectorization_mode="vector_entry_point")``) of Jump-v0, AnkleJump-v0 and
-RodJump-v0 at N = 1, 4, 16, 64 beside ``SyncVectorEnv`` of N single envs (steps/s summed over the
-sub-envs), the runs per second of the simulation core on the squat optimum (what the
-bang-bang solver evaluates), the time of one reset and peak memory per env (tracemalloc of
-constructing and stepping one env).
+RodJump-v0 at N = 1, 4, 16, 64 beside ``SyncVectorEnv`` of N single envs (steps/s summed over
+the sub-envs, and what the native env's batched physics alone would give), the runs per second
+of the simulation core on the squat optimum (what the bang-bang solver evaluates), the time of
+one reset and peak memory per env (tracemalloc of constructing and stepping one env).
 
 ``--baseline DIR`` compares this tree with another checkout of the project (e.g. a
 ``git worktree`` of an earlier commit) in the same run: each round measures Jump-v0 and
@@ -34,8 +35,11 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import gymnasium as gym
+import numpy as np
 
 import envs  # noqa: F401
+
+WINDOWS = 5  # every rate is the best of 5 windows: the one the machine disturbed least
 
 
 def steps_per_second(
@@ -62,35 +66,103 @@ def steps_per_second(
     return best, best * env.unwrapped.dt
 
 
-def vector_steps_per_second(
-    env_id: str, num_envs: int, mode: str, seconds: float, **kwargs
-) -> float:
-    """Sub-env steps/s summed over ``num_envs`` (random actions, next-step autoreset) of
-    ``gym.make_vec`` in ``mode``: "vector_entry_point" (the native vector env) or "sync"."""
+def _random_actions(space: gym.spaces.Box, count: int = 4096) -> np.ndarray:
+    """``count`` uniform random actions of ``space``, drawn up front (seed 0): ``Box.sample``
+    costs about 100 us a call here, as much as a Jump-v0 step, and would swamp the envs."""
+    rng = np.random.default_rng(0)
+    return rng.uniform(space.low, space.high, size=(count, *space.shape)).astype(space.dtype)
+
+
+def _single_stepper(env_id: str, **kwargs):
+    """A function making one random-action step of a new single env (reset when it ends)
+    and returning 1, and the env's control step in s."""
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    actions = _random_actions(env.action_space)
+    k = [0]
+
+    def step() -> int:
+        _, _, te, tr, _ = env.step(actions[k[0] % len(actions)])
+        k[0] += 1
+        if te or tr:
+            env.reset()
+        return 1
+
+    return step, env.unwrapped.dt
+
+
+def _vector_stepper(env_id: str, num_envs: int, mode: str, **kwargs):
+    """A function making one random-action step of ``gym.make_vec`` in ``mode`` (next-step
+    autoreset) and returning ``num_envs``; and its tally: sub-env steps and, for the native
+    env, the seconds inside its batched physics."""
     venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode, **kwargs)
+    tally = {"steps": 0, "physics_s": 0.0}
+    batch = getattr(venv.unwrapped, "_batch", None)
+    if batch is not None:
+        run = batch.run
+
+        def timed_run(*args, **kw):
+            t = time.perf_counter()
+            run(*args, **kw)
+            tally["physics_s"] += time.perf_counter() - t
+
+        batch.run = timed_run
     venv.reset(seed=0)
-    venv.action_space.seed(0)
-    for _ in range(max(20, 200 // num_envs)):  # warm-up (numba compile, caches)
-        venv.step(venv.action_space.sample())
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        venv.step(venv.action_space.sample())
-        n += num_envs
-    rate = n / (time.perf_counter() - t0)
-    venv.close()
-    return rate
+    actions = _random_actions(venv.action_space, max(16, 4096 // num_envs))
+    k = [0]
+
+    def step() -> int:
+        venv.step(actions[k[0] % len(actions)])
+        k[0] += 1
+        tally["steps"] += num_envs
+        return num_envs
+
+    return step, tally
 
 
-def vector_table(seconds: float, hopper: float | None, sizes=(1, 4, 16, 64)) -> None:
-    """The native vector envs against SyncVectorEnv of the same single envs, by size."""
+def best_rates(
+    steppers: dict, seconds: float, rounds: int = WINDOWS, after_warm_up=None
+) -> dict[str, float]:
+    """Steps/s of each named stepper over ``seconds`` each, measured in turn, one window each
+    per round, the best window of each kept: every stepper sees the same machine, so on a
+    shared one the ratios between them mean something.  Round 0 (0.2 s each) warms up (numba
+    compile, caches), then ``after_warm_up()`` is called if given."""
+    best = dict.fromkeys(steppers, 0.0)
+    for k in range(rounds + 1):
+        if k == 1 and after_warm_up is not None:
+            after_warm_up()
+        for name, step in steppers.items():
+            n, t0 = 0, time.perf_counter()
+            while time.perf_counter() - t0 < (seconds / rounds if k else 0.2):
+                n += step()
+            if k:
+                best[name] = max(best[name], n / (time.perf_counter() - t0))
+    return best
+
+
+def vector_table(seconds: float, hopper: bool, sizes=(1, 4, 16, 64)) -> None:
+    """The native vector envs against SyncVectorEnv of the same single envs and Hopper-v5
+    (single), by size, the three interleaved; the last column is what the native env's
+    batched physics alone would give (its sub-env steps over its seconds in that call)."""
     print(f"{'vector env':<16} {'N':>3} {'native/s':>10} {'sync/s':>10} {'native/sync':>12} "
-          f"{'vs Hopper':>10}")  # fmt: skip
+          f"{'vs Hopper':>10} {'physics/s':>10}")  # fmt: skip
     for env_id, kwargs in (("Jump-v0", {}), ("AnkleJump-v0", {"model": "C"}), ("RodJump-v0", {})):
         for n in sizes:
-            native = vector_steps_per_second(env_id, n, "vector_entry_point", seconds, **kwargs)
-            sync = vector_steps_per_second(env_id, n, "sync", seconds, **kwargs)
-            rel = f"{native / hopper:9.2f}x" if hopper else "      n/a"
-            print(f"{env_id:<16} {n:3d} {native:10.0f} {sync:10.0f} {native / sync:12.2f} {rel}")
+            native, tally = _vector_stepper(env_id, n, "vector_entry_point", **kwargs)
+            steppers = {"native": native, "sync": _vector_stepper(env_id, n, "sync", **kwargs)[0]}
+            if hopper:
+                steppers["hopper"] = _single_stepper("Hopper-v5")[0]
+            rate = best_rates(
+                steppers,
+                seconds,
+                after_warm_up=lambda tally=tally: tally.update(steps=0, physics_s=0.0),
+            )
+            physics = tally["steps"] / tally["physics_s"] if tally["physics_s"] else math.nan
+            rel = f"{rate['native'] / rate['hopper']:9.2f}x" if hopper else "      n/a"
+            print(
+                f"{env_id:<16} {n:3d} {rate['native']:10.0f} {rate['sync']:10.0f} "
+                f"{rate['native'] / rate['sync']:12.2f} {rel} {physics:10.0f}"
+            )
 
 
 def simulations_per_second(repeats: int = 20) -> float:
@@ -169,16 +241,17 @@ def main() -> None:
         f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cores, "
         f"python {platform.python_version()}"
     )
-    rows = []
+    names = {"Hopper-v5": ("Hopper-v5", {}), "Jump-v0": ("Jump-v0", {})}
+    names |= {f"AnkleJump-v0 {m}": ("AnkleJump-v0", {"model": m}) for m in "ABC"}
+    names["RodJump-v0"] = ("RodJump-v0", {})
     try:
-        rows.append(("Hopper-v5", *steps_per_second("Hopper-v5", args.seconds)))
+        gym.make("Hopper-v5").close()
     except Exception as exc:  # mujoco missing
         print(f"Hopper-v5 skipped: {exc}")
-    rows.append(("Jump-v0", *steps_per_second("Jump-v0", args.seconds)))
-    for model in ("A", "B", "C"):
-        rate = steps_per_second("AnkleJump-v0", args.seconds, model=model)
-        rows.append((f"AnkleJump-v0 {model}", *rate))
-    rows.append(("RodJump-v0", *steps_per_second("RodJump-v0", args.seconds)))
+        del names["Hopper-v5"]
+    made = {name: _single_stepper(env_id, **kw) for name, (env_id, kw) in names.items()}
+    rates = best_rates({name: m[0] for name, m in made.items()}, args.seconds)
+    rows = [(name, rate, rate * made[name][1]) for name, rate in rates.items()]
     ref = rows[0][1] if rows[0][0] == "Hopper-v5" else None
     print(f"load average {os.getloadavg()[0]:.2f} (others' jobs share the cores)")
     print(f"{'env':<16} {'steps/s':>10} {'real-time x':>12} {'vs Hopper':>10}")
@@ -186,7 +259,7 @@ def main() -> None:
         rel = f"{rate / ref:9.2f}x" if ref else "      n/a"
         print(f"{name:<16} {rate:10.0f} {rtf:12.1f} {rel}")
     if args.vector:
-        vector_table(args.seconds / 2, ref)
+        vector_table(args.seconds / 2, ref is not None)
     print(f"simulate() of the squat optimum: {simulations_per_second():.1f} runs/s (one core)")
     env = gym.make("Jump-v0")
     t0 = time.perf_counter()

@@ -157,3 +157,48 @@ def test_native_vector_env_bad_input(env_id: str) -> None:
         native.reset(seed=[1, 2, 3])
     with pytest.raises(ValueError, match="num_envs"):
         gym.make_vec(env_id, num_envs=0, vectorization_mode="vector_entry_point")
+
+
+def _infos_one_by_one(n: int, entries: list) -> dict:
+    vec = gym.vector.SyncVectorEnv([lambda: gym.make("RodJump-v0")] * n)
+    infos: dict = {}
+    for i, info in entries:
+        infos = vec._add_info(infos, info, i)
+    vec.close()
+    return infos
+
+
+_AWKWARD_INFOS = {
+    "same keys": [(k, {"t": 0.1 * k, "g": np.full(2, k), "p": "flat"}) for k in range(3)],
+    "subsets and None": [
+        (0, {"h": 1.5, "end": None, "phase": "flat"}),
+        (2, {"h": None, "end": "apex", "extra": 3}),  # None after a float reads NaN
+        (3, {"end": "apex", "h": 2.0, "k": np.float32(1.0)}),
+    ],
+    "None first": [(0, {"h": None}), (1, {"h": 0.5}), (2, {"b": True})],
+    "types mixed": [(0, {"x": 1}), (1, {"x": 2.5}), (2, {"x": np.float64(3.5)})],
+    "same step finals": [
+        (0, {"final_obs": np.ones(3), "final_info": {"h": 1.0, "end": "apex"}}),
+        (0, {"h": 0.0, "end": None}),
+        (1, {"h": 0.3, "end": None, "d": {"a": 1}}),
+    ],
+    "arrays of two kinds": [
+        (0, {"a": np.ones(2)}),
+        (1, {"a": np.ones(2, dtype=np.float32)}),
+        (3, {"a": np.ones(2)}),
+    ],
+}
+
+
+@pytest.mark.parametrize("case", list(_AWKWARD_INFOS))
+def test_batched_infos_are_gymnasiums(case: str) -> None:
+    """envs._infos.batch_infos gives the dict Gymnasium's _add_info builds one entry at a
+    time: same keys, arrays, dtypes, masks and values, in these awkward cases too."""
+    from envs._infos import batch_infos
+
+    entries = _AWKWARD_INFOS[case]
+    expected = _infos_one_by_one(4, entries)
+    vec = gym.vector.SyncVectorEnv([lambda: gym.make("RodJump-v0")] * 4)
+    got = batch_infos(4, entries, vec._add_info)
+    vec.close()
+    assert _same(got, expected), (got, expected)

@@ -212,7 +212,12 @@ class AnkleJumpEnv(gym.Env):
         """The checked, clipped excitation of a step (no side effects)."""
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        return float(np.clip(check_action(action, self.action_space.shape), 0.0, 1.0)[0])
+        return float(self._controls_of(check_action(action, self.action_space.shape)[None])[0])
+
+    @staticmethod
+    def _controls_of(actions: np.ndarray) -> np.ndarray:
+        """The excitations (n,) of checked actions (n, 1): clipped to [0, 1]."""
+        return np.clip(actions[:, 0], 0.0, 1.0)
 
     def _conclude_step(self, u: float) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """The step's observation, reward, ends and info, once its physics has run under the

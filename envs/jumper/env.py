@@ -264,7 +264,12 @@ class JumpEnv(gym.Env):
         """The checked, clipped excitations (8,) of a step (no side effects)."""
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        return np.clip(check_action(action, self.action_space.shape), 0.0, 1.0)
+        return self._controls_of(check_action(action, self.action_space.shape)[None])[0]
+
+    @staticmethod
+    def _controls_of(actions: np.ndarray) -> np.ndarray:
+        """The excitations (n, 8) of checked actions (n, 8): clipped to [0, 1]."""
+        return np.clip(actions, 0.0, 1.0)
 
     def _conclude_step(self, u: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """The step's observation, reward, ends and info, once its physics has run under the

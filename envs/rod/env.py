@@ -218,8 +218,12 @@ class RodJumpEnv(gym.Env):
         """The checked generator torque (N m) of a step (no side effects)."""
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        a = check_action(action, self.action_space.shape)
-        return float(np.clip(a[0], 0.0, 1.0)) * self.params.max_torque
+        return float(self._controls_of(check_action(action, self.action_space.shape)[None])[0])
+
+    def _controls_of(self, actions: np.ndarray) -> np.ndarray:
+        """The generator torques (n,) in N m of checked actions (n, 1): the action clipped to
+        [0, 1] times the maximum torque."""
+        return np.clip(actions[:, 0], 0.0, 1.0) * self.params.max_torque
 
     def _conclude_step(self, torque: float) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """The step's observation, reward, ends and info, once its physics has run under
