@@ -90,3 +90,11 @@ def _is_real(value: Any) -> bool:
         and isinstance(value, numbers.Real)
         and math.isfinite(value)
     )
+
+
+def check_factor(name: str, factor: Any) -> float:
+    """``factor`` as a float if it is a finite real number > 0; else ValueError naming it."""
+    real = isinstance(factor, numbers.Real) and not isinstance(factor, bool)
+    if not (real and math.isfinite(factor) and factor > 0):
+        raise ValueError(f"the {name} factor must be a finite number > 0, got {factor!r}")
+    return float(factor)

@@ -14,9 +14,8 @@ resumed solve continues where it stopped.  The result is deterministic for a see
 
 from __future__ import annotations
 
-import multiprocessing as mp
+import contextlib
 import pickle
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,15 +26,23 @@ import numpy as np
 from envs.jumper.muscle_params import N_MUSCLES
 from envs.jumper.schedule import SwitchSchedule
 from envs.jumper.simulator import DEFAULT_PHYSICS_DT_S
+from optimal.engine import process_pool
 from optimal.needles import before_lift_off, needle_cases
-from optimal.switch_times import T_MAX_S, objective, params_to_schedule, schedule_to_params
+from optimal.switch_times import (
+    T_MAX_S,
+    objective,
+    params_to_schedule,
+    posture_of,
+    schedule_to_params,
+    worker_simulator,
+)
 
 
 @dataclass
 class SolverSettings:
     """Settings of one solve (stored in the reference file)."""
 
-    posture: str = "squat"
+    posture: str | list[float] = "squat"  # a named posture or joint angles (deg)
     starts: int = 8
     seed: int = 0
     workers: int = 2
@@ -49,6 +56,12 @@ class SolverSettings:
     polish_rounds: int = 6  # Powell rounds per polished start, until a round gains < tol
     polish_tol: float = 1e-4  # relative gain of a round below which a polish has converged
     needle_rounds: int = 2  # at most this many needle flips, each followed by a polish
+    scaling: dict[str, float] | None = None  # model parameter factors (optimal.scaling)
+
+    @property
+    def problem(self) -> tuple:
+        """(posture, scaling): what the objective needs besides the parameters."""
+        return (self.posture, self.scaling)
 
 
 @dataclass
@@ -102,7 +115,7 @@ def load_checkpoint(path: Path) -> SolveState:
     return state
 
 
-def _run_cma(pool, state: SolveState, ckpt: Path, x0, intervals, budget, seed, posture, log):
+def _run_cma(pool, state: SolveState, ckpt: Path, x0, intervals, budget, seed, problem, log):
     import cma
 
     cur = state.current
@@ -120,7 +133,7 @@ def _run_cma(pool, state: SolveState, ckpt: Path, x0, intervals, budget, seed, p
         es = cma.CMAEvolutionStrategy(list(x0), sigma, opts)
     while not es.stop():
         xs = es.ask()
-        fs = pool.map(objective, [(np.asarray(x), intervals, posture) for x in xs])
+        fs = pool.map(objective, [(np.asarray(x), intervals, *problem) for x in xs])
         es.tell(xs, fs)
         state.evaluations += len(xs)
         cur["es"] = pickle.dumps(es)
@@ -134,9 +147,9 @@ def _run_cma(pool, state: SolveState, ckpt: Path, x0, intervals, budget, seed, p
     return np.asarray(es.result.xbest), -es.result.fbest
 
 
-def _run_powell(state: SolveState, x0, intervals, budget, posture, xtol=1e-4):
+def _run_powell(state: SolveState, x0, intervals, budget, problem, xtol=1e-4):
     """Powell polish of the switch times that exist (empty intervals stay empty)."""
-    x, h, evals = _powell(x0, intervals, budget, posture, xtol)
+    x, h, evals = _powell(x0, intervals, budget, problem, xtol)
     state.evaluations += evals
     return x, h
 
@@ -145,10 +158,10 @@ def _polish_job(args: tuple) -> tuple[np.ndarray, float, int, list[float]]:
     """Powell rounds from ``x0`` until a round gains less than ``tol`` (relative) or
     ``rounds`` are done (Powell restarted from its result with fresh directions).  Runs in
     a pool worker.  Returns x, height, evaluations and the height after every round."""
-    x0, h0, intervals, budget, posture, rounds, tol = args
+    x0, h0, intervals, budget, problem, rounds, tol = args
     x, h, total, history = np.asarray(x0, float), h0, 0, []
     for _ in range(rounds):
-        x_new, h_new, evals = _powell(x, intervals, budget, posture, xtol=1e-6)
+        x_new, h_new, evals = _powell(x, intervals, budget, problem, xtol=1e-6)
         total += evals
         gain = h_new - h
         if h_new > h:
@@ -159,7 +172,7 @@ def _polish_job(args: tuple) -> tuple[np.ndarray, float, int, list[float]]:
     return x, float(h), total, history
 
 
-def _powell(x0, intervals, budget, posture, xtol=1e-4) -> tuple[np.ndarray, float, int]:
+def _powell(x0, intervals, budget, problem, xtol=1e-4) -> tuple[np.ndarray, float, int]:
     from scipy.optimize import minimize
 
     x0 = np.asarray(x0, dtype=float)
@@ -179,7 +192,7 @@ def _powell(x0, intervals, budget, posture, xtol=1e-4) -> tuple[np.ndarray, floa
 
     def f(z):
         count[0] += 1
-        return objective((full(z), intervals, posture))
+        return objective((full(z), intervals, *problem))
 
     z0 = base[active]
     res = minimize(f, z0, method="Powell", options={"maxfev": budget, "xtol": xtol, "ftol": 1e-10})
@@ -194,13 +207,15 @@ def solve(
     repolish: bool = False,
     needle_rounds: int | None = None,
     warm_start: StartResult | None = None,
+    engine: Any = None,
 ) -> SolveState:
     """Multi-start solve; returns the state with every start's result.
 
     ``repolish`` (with ``resume``) polishes the previously polished optimum once more;
     ``needle_rounds`` replaces the settings' (also a resumed checkpoint's) when given;
     ``warm_start`` (e.g. the optimum of the model before a change) joins the final polish as
-    one more candidate.
+    one more candidate.  ``engine`` runs the evaluations (``optimal.engine``: its
+    ``map`` and ``apply``); by default a local process pool of ``settings.workers``.
     """
     state = load_checkpoint(checkpoint) if resume and checkpoint.exists() else SolveState(settings)
     if needle_rounds is not None:
@@ -211,8 +226,7 @@ def solve(
         for key in ("polish_evals", "polish_top", "polish_rounds", "polish_tol"):
             setattr(state.settings, key, getattr(settings, key))
     settings = state.settings
-    ctx = mp.get_context("fork" if sys.platform != "win32" else "spawn")
-    with ctx.Pool(settings.workers) as pool:
+    with contextlib.nullcontext(engine) if engine else process_pool(settings.workers) as pool:
         for k in range(len(state.done), settings.starts):
             _solve_start(pool, state, k, checkpoint, log)
         if state.polished is None and settings.polish_evals > 0:
@@ -243,7 +257,7 @@ def _solve_start(pool, state: SolveState, k: int, checkpoint: Path, log) -> None
     log(f"start {k + 1}/{settings.starts} (seed {seed})")
     if cur["phase"] == 1:
         x, h = _run_cma(
-            pool, state, checkpoint, cur["x"], 1, settings.cma_evals_1, seed, settings.posture, log
+            pool, state, checkpoint, cur["x"], 1, settings.cma_evals_1, seed, settings.problem, log
         )
         cur.update(phase=2, x=schedule_to_params(params_to_schedule(x, 1), 2), h=h)
         log(f"  phase 1 (CMA-ES, 1 interval): {h * 100:.3f} cm")
@@ -257,7 +271,7 @@ def _solve_start(pool, state: SolveState, k: int, checkpoint: Path, log) -> None
             2,
             settings.cma_evals_2,
             seed + 500,
-            settings.posture,
+            settings.problem,
             log,
         )
         log(f"  phase 2 (CMA-ES, 2 intervals): {h * 100:.3f} cm")
@@ -265,7 +279,7 @@ def _solve_start(pool, state: SolveState, k: int, checkpoint: Path, log) -> None
             x, h = cur["x"], cur["h"]
         cur.update(phase=3, x=x, h=h)
         _save(state, checkpoint)
-    x, h = _run_powell(state, cur["x"], 2, settings.powell_evals, settings.posture)
+    x, h = _run_powell(state, cur["x"], 2, settings.powell_evals, settings.problem)
     log(f"  phase 3 (Powell): {h * 100:.3f} cm")
     if h < cur["h"]:
         x, h = cur["x"], cur["h"]
@@ -293,7 +307,7 @@ def _polish_best(pool, state: SolveState, prior, checkpoint: Path, log, warm=Non
             c.jump_height,
             2,
             settings.polish_evals,
-            settings.posture,
+            settings.problem,
             settings.polish_rounds,
             settings.polish_tol,
         )
@@ -315,8 +329,8 @@ def _polish_best(pool, state: SolveState, prior, checkpoint: Path, log, warm=Non
 
 
 def _needle_height(args) -> float:
-    intervals, posture = args
-    return objective((schedule_to_params(SwitchSchedule.from_lists(intervals), 2), 2, posture))
+    intervals, problem = args
+    return objective((schedule_to_params(SwitchSchedule.from_lists(intervals), 2), 2, *problem))
 
 
 def _needle_rounds(pool, state: SolveState, checkpoint: Path, log) -> None:
@@ -329,21 +343,26 @@ def _needle_rounds(pool, state: SolveState, checkpoint: Path, log) -> None:
     for _ in range(settings.needle_rounds):
         best = state.polished
         schedule = params_to_schedule(np.asarray(best.x), 2)
-        tr = simulate(schedule, posture=settings.posture, record=False)
+        tr = simulate(
+            schedule,
+            posture=posture_of(settings.posture),
+            record=False,
+            sim=worker_simulator(settings.scaling, settings.physics_dt),
+        )
         sw = before_lift_off(schedule, tr.lift_off_time)
         cases = [
             (label, c)
             for label, c in needle_cases(sw, tr.lift_off_time)
             if all(len(v) <= 2 for v in c.values())
         ]
-        heights = -np.array(pool.map(_needle_height, [(c, settings.posture) for _, c in cases]))
+        heights = -np.array(pool.map(_needle_height, [(c, settings.problem) for _, c in cases]))
         state.evaluations += len(cases)
         k = int(np.argmax(heights))
         if heights[k] < best.jump_height * (1.0 + settings.polish_tol):
             log(f"needles: no flip gains more than {settings.polish_tol:.0e} ({len(cases)} tried)")
             break
         x0 = schedule_to_params(SwitchSchedule.from_lists(cases[k][1]), 2)
-        job = (x0, float(heights[k]), 2, settings.polish_evals, settings.posture,
+        job = (x0, float(heights[k]), 2, settings.polish_evals, settings.problem,
                settings.polish_rounds, settings.polish_tol)  # fmt: skip
         x, h, evals, _ = pool.apply(_polish_job, (job,))
         state.evaluations += evals

@@ -10,13 +10,15 @@ step, so the objective is continuous in the parameters.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from envs.jumper.muscle_params import MUSCLES, N_MUSCLES
 from envs.jumper.schedule import SwitchSchedule
 from envs.jumper.sim import simulate
-from envs.jumper.simulator import DEFAULT_PHYSICS_DT_S, JumperSimulator
+from envs.jumper.simulator import DEFAULT_PHYSICS_DT_S
+from optimal.scaling import Scaling
 
 # Latest switch time considered.  The optimum is a countermovement from the squat whose
 # lift-off moved later as the solver converged (0.54 -> 0.80 s): with 0.8 s the switches ran
@@ -50,23 +52,46 @@ def schedule_to_params(schedule: SwitchSchedule, intervals: int) -> np.ndarray:
     return np.clip(x, 0.0, 1.0).ravel()
 
 
-_WORKER_SIM: dict[str, JumperSimulator] = {}
+_WORKER_SIM: dict[tuple, Any] = {}
+
+Posture = str | tuple[float, ...] | list[float]  # a named posture or joint angles in degrees
+
+
+def worker_simulator(
+    scaling: dict[str, float] | Scaling | None = None, physics_dt: float = DEFAULT_PHYSICS_DT_S
+):
+    """This process's simulator of the (scaled) model, made on first use and reused."""
+    scale = Scaling.of(scaling)
+    key = (float(physics_dt), scale)
+    sim = _WORKER_SIM.get(key)
+    if sim is None:
+        sim = _WORKER_SIM[key] = scale.simulator(physics_dt)
+    return sim
 
 
 def jump_height(
-    schedule: SwitchSchedule, posture: str = "squat", physics_dt: float = DEFAULT_PHYSICS_DT_S
+    schedule: SwitchSchedule,
+    posture: Posture = "squat",
+    physics_dt: float = DEFAULT_PHYSICS_DT_S,
+    scaling: dict[str, float] | Scaling | None = None,
 ) -> float:
-    """Jump height (m) of a schedule; failed jumps get a finite, penalised value."""
-    key = f"{physics_dt}"
-    sim = _WORKER_SIM.get(key)
-    if sim is None:
-        sim = _WORKER_SIM[key] = JumperSimulator(physics_dt)
-    tr = simulate(schedule, posture=posture, record=False, sim=sim)
+    """Jump height (m) of a schedule on the (scaled) model; failed jumps get a finite,
+    penalised value."""
+    sim = worker_simulator(scaling, physics_dt)
+    tr = simulate(schedule, posture=posture_of(posture), record=False, sim=sim)
     if math.isfinite(tr.jump_height):
         return float(tr.jump_height)
     return float(tr.max_ground_height - tr.standing_com_height - NO_LIFT_OFF_PENALTY_M)
 
 
-def objective(args: tuple[np.ndarray, int, str]) -> float:
-    x, intervals, posture = args
-    return -jump_height(params_to_schedule(x, intervals), posture)
+def posture_of(posture: Posture) -> str | tuple[float, ...]:
+    """A posture name as it is, joint angles (e.g. a JSON list) as a tuple of floats."""
+    return posture if isinstance(posture, str) else tuple(map(float, posture))
+
+
+def objective(args: tuple) -> float:
+    """Negative jump height of parameters ``x``: ``args`` = (x, intervals, posture) or
+    (x, intervals, posture, scaling), scaling a dict of factors (``optimal.scaling``)."""
+    x, intervals, posture, *rest = args
+    scaling = rest[0] if rest else None
+    return -jump_height(params_to_schedule(x, intervals), posture, scaling=scaling)

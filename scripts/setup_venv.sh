@@ -11,7 +11,7 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
 . .venv/bin/activate
-EXTRAS="render,optimal,test"
+EXTRAS="render,optimal,ray,test"
 if [ "${1:-}" = "rl" ]; then
   EXTRAS="$EXTRAS,rl,video"
 fi

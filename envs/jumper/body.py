@@ -26,9 +26,11 @@ Conventions (used throughout the package):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+
+from envs._common import check_factor
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,20 @@ class BodyParameters:
     length_m: tuple[float, float, float, float] = (0.175, 0.435, 0.400, 0.343)
     inertia_kgm2: tuple[float, float, float, float] = (0.008, 0.126, 0.253, 6.814)
     foot_flat_theta1_rad: float = math.radians(34.0)
+
+    def scaled(self, mass: float = 1.0) -> BodyParameters:
+        """A copy with every segment's mass and moment of inertia times ``mass`` (the same
+        shape and mass distribution, a heavier body).
+
+        Raises:
+            ValueError: if ``mass`` is not a finite number > 0.
+        """
+        f = check_factor("mass", mass)
+        return replace(
+            self,
+            mass_kg=tuple(m * f for m in self.mass_kg),
+            inertia_kgm2=tuple(i * f for i in self.inertia_kgm2),
+        )
 
     @property
     def foot_flat_phi0_rad(self) -> float:

@@ -19,9 +19,11 @@ calibrated as described next to ``_LST_CAL_M``; ``lsT_table1_m`` keeps Table 1.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+
+from envs._common import check_factor
 
 MUSCLES = ("SOL", "GAS", "OPF", "TA", "VAS", "RF", "HAMS", "GMAX")  # the order of every array
 N_MUSCLES = len(MUSCLES)
@@ -123,6 +125,26 @@ class MuscleParameters:
     damping: float = 0.01
     max_pennation_rad: float = math.acos(0.1)
     min_fibre_ratio: float = 0.01
+
+    def scaled(
+        self, strength: float = 1.0, speed: float = 1.0, compliance: float = 1.0
+    ) -> MuscleParameters:
+        """A copy with every muscle's F0 times ``strength``, Vmax times ``speed`` and tendon
+        strain at F0 (eps0) times ``compliance``; the tendon slack lengths are kept, so a
+        compliant tendon is the same tendon, softer (k_T = F0/(eps0 lsT), eq. A2.4).
+
+        Raises:
+            ValueError: if a factor is not a finite number > 0 (naming it).
+        """
+        factors = {"strength": strength, "speed": speed, "compliance": compliance}
+        for name, f in factors.items():
+            check_factor(name, f)
+        return replace(
+            self,
+            F0_N=self.F0_N * float(strength),
+            vmax_m_s=self.vmax_m_s * float(speed),
+            eps0=self.eps0 * float(compliance),
+        )
 
     def kernel_table(self) -> np.ndarray:
         """Per-muscle constants for the numba kernel: a structured array (8,) of
