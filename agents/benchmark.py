@@ -3,7 +3,10 @@
     python -m agents.benchmark --configs RodJump-v0 --algos ppo sac --seeds 0 1 2 \
         [--timesteps N] [--out runs/benchmarks]
 
-Trains every (config, algo, seed) with :mod:`agents.train`, evaluates the best model with
+Trains every (config, algo, seed) with :mod:`agents.train`, one Ray task each (an embedded
+local Ray on ``--workers`` CPUs, default all, or the cluster at ``--address``; each run has
+its own folder under ``RUNS/benchmark_tasks/`` and TensorBoard log, and a task whose worker
+dies is retried and resumes its run), evaluates the best model with
 :mod:`agents.evaluate` (deterministic episodes), appends one record per run to
 ``results.json`` (env_id, config, algo, seed, timesteps, wall_time_s, jump_height,
 fraction_of_optimal, and the learning curve: the evaluations' fraction of the optimum by env
@@ -281,6 +284,50 @@ def reevaluate_pretrained(out: Path = Path("agents/pretrained"), episodes: int =
     return written
 
 
+def task_root(runs: Path, config: str, algo: str, seed: int) -> Path:
+    """The run root of one sweep task: its run folder is made inside, so a retried task finds
+    the run it had started."""
+    return Path(runs) / "benchmark_tasks" / f"{config}-{algo}-{seed}"
+
+
+def unfinished_run(root: Path) -> Path | None:
+    """The newest run folder under ``root`` that was started and never finished (it has its
+    config.yml but no train_log.yml), or None."""
+    started = sorted(root.glob("*/*/*/config.yml"), key=lambda p: p.stat().st_mtime)
+    left = [p.parent for p in started if not (p.parent / "train_log.yml").exists()]
+    return left[-1] if left else None
+
+
+def run_task(config, algo, seed, timesteps, runs, episodes, machine) -> dict:
+    """Train one (config, algo, seed) and return its benchmark record: one Ray task of the
+    sweep.  A task retried after its worker died resumes the run it had started."""
+    root = task_root(runs, config, algo, seed)
+    resume = unfinished_run(root)
+    t0 = time.time()
+    run_dir = train(
+        config, algo, seed, None if resume else timesteps, root, progress=False, resume=resume
+    )
+    return make_record(run_dir, episodes, machine, None if resume else time.time() - t0)
+
+
+def sweep(jobs: list[tuple[str, str, int]], args: argparse.Namespace, machine: str):
+    """Yield the record of every (config, algo, seed) in ``jobs`` as its Ray task finishes:
+    one training run per task on an embedded local Ray (``--workers`` CPUs) or a cluster
+    (``--address``)."""
+    from optimal.engine import import_ray, ray_session
+
+    ray = import_ray()
+    with ray_session(args.address, args.workers):
+        task = ray.remote(num_cpus=1, max_retries=2, retry_exceptions=False)(run_task)
+        pending = [
+            task.remote(c, a, s, args.timesteps, args.runs.resolve(), args.episodes, machine)
+            for c, a, s in jobs
+        ]
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(done[0])
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -292,6 +339,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=10)
     ap.add_argument("--out", type=Path, default=Path("runs/benchmarks"))
     ap.add_argument("--runs", type=Path, default=Path("runs"))
+    ap.add_argument("--address", default=None, help="a running Ray cluster (e.g. auto)")
+    ap.add_argument(
+        "--workers", type=int, default=None, help="embedded Ray's CPUs: trainings at once"
+    )
     ap.add_argument(
         "--record",
         type=Path,
@@ -342,17 +393,18 @@ def main(argv: list[str] | None = None) -> int:
         write_outputs(records, args.out)
         print(json.dumps({k: v for k, v in rec.items() if k != "learning_curve"}))
         return 0
-    for config in args.configs or ["RodJump-v0"]:
-        for algo in args.algos:
-            for seed in args.seeds:
-                t0 = time.time()
-                run_dir = train(config, algo, seed, args.timesteps, args.runs, progress=False)
-                rec = make_record(run_dir, args.episodes, machine, time.time() - t0)
-                # Re-read before writing: another benchmark may have added records meanwhile.
-                records = json.loads(results.read_text()) if results.exists() else []
-                records = replace_record(records, rec)
-                write_outputs(records, args.out)
-                print(json.dumps({k: v for k, v in rec.items() if k != "learning_curve"}))
+    jobs = [
+        (config, algo, seed)
+        for config in args.configs or ["RodJump-v0"]
+        for algo in args.algos
+        for seed in args.seeds
+    ]
+    for rec in sweep(jobs, args, machine):
+        # Re-read before writing: another benchmark may have added records meanwhile.
+        records = json.loads(results.read_text()) if results.exists() else []
+        records = replace_record(records, rec)
+        write_outputs(records, args.out)
+        print(json.dumps({k: v for k, v in rec.items() if k != "learning_curve"}), flush=True)
     return 0
 
 

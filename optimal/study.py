@@ -1,6 +1,7 @@
 """Studies of the Jump-v0 optimum, one point per Ray task, one JSON record per point.
 
     python -m optimal.study sensitivity [--parameters strength speed] [--factors 0.9 1.1]
+    python -m optimal.study depth [--depths 7]
     python -m optimal.study timing [--muscles SOL VAS] [--shifts -0.05 0.05]
     python -m optimal.study NAME --report        # the table and figure from the records
 
@@ -34,17 +35,36 @@ from optimal.study_points import (
     SENSITIVITY_FACTORS,
     TIMING_SHIFTS,
     Point,
+    depth_points,
     sensitivity_points,
+    solve_depth_point,
     solve_sensitivity_point,
     timing_point,
     timing_points,
 )
 
+# --quick: solver budgets for a demonstration of the engine (parallel efficiency, a cluster,
+# fault tests), about 25 s a point instead of 4 min; its records are not the study's results.
+QUICK_SOLVER = {
+    "cma_evals_1": 300,
+    "cma_evals_2": 300,
+    "powell_evals": 100,
+    "polish_evals": 300,
+    "polish_rounds": 2,
+    "needle_rounds": 0,
+}
+
+
+def _solver(args: argparse.Namespace) -> dict[str, int] | None:
+    return QUICK_SOLVER if args.quick else None
+
+
 STUDIES: dict[str, tuple[Callable[[argparse.Namespace], list[Point]], Callable]] = {
     "sensitivity": (
-        lambda a: sensitivity_points(tuple(a.parameters), tuple(a.factors)),
+        lambda a: sensitivity_points(tuple(a.parameters), tuple(a.factors), _solver(a)),
         solve_sensitivity_point,
     ),
+    "depth": (lambda a: depth_points(a.depths, _solver(a)), solve_depth_point),
     "timing": (lambda a: timing_points(tuple(a.muscles), tuple(a.shifts)), timing_point),
 }
 RECORD_FIELDS = ("study", "key", "params", "height", "lift_off_time", "evaluations", "seed")
@@ -157,12 +177,16 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("study", help=f"one of {sorted(STUDIES)}")
     ap.add_argument("--parameters", nargs="+", default=list(PARAMETERS), help="sensitivity")
     ap.add_argument("--factors", nargs="+", type=float, default=list(SENSITIVITY_FACTORS))
+    ap.add_argument("--depths", type=int, default=7, help="depth: postures in the family")
     ap.add_argument("--muscles", nargs="+", default=list(MUSCLES), help="timing")
     ap.add_argument("--shifts", nargs="+", type=float, default=list(TIMING_SHIFTS))
     ap.add_argument("--address", default=None, help="a running Ray cluster (e.g. auto)")
     ap.add_argument("--workers", type=int, default=None, help="embedded Ray's CPUs")
     ap.add_argument("--out", type=Path, default=Path("runs/studies"))
     ap.add_argument("--report", action="store_true", help="only the table and figure")
+    ap.add_argument(
+        "--quick", action="store_true", help="small solver budgets (a demonstration run)"
+    )
     ap.add_argument("--no-progress", dest="progress", action="store_false")
     return ap
 

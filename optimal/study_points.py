@@ -7,6 +7,9 @@
   nominal optimum, both polished by Powell rounds until a round gains < 1e-4, then needle
   flips.  The point's optimum is the better of the two; both heights are kept, so a warm
   start trapped in the nominal optimum's basin shows as a cold start above it.
+* ``depth`` (Domire & Challis 2007): the optimum from each static start posture of a family
+  from shallow to the deepest the model holds (``optimal.depth``), solved as a sensitivity
+  point, warm-started from the best of the three shipped optima at that posture.
 * ``timing``: the shipped squat optimum with one muscle's switch times all moved by a
   fraction of the contact time (the lift-off time): a robustness map of the optimum.
 
@@ -81,42 +84,81 @@ def timing_points(
     return points
 
 
+def depth_points(count: int = 7, solver: dict[str, int] | None = None) -> list[Point]:
+    """Static start postures from shallow to the deepest held (``optimal.depth``)."""
+    from optimal.depth import balanced_posture, depth_family
+
+    extra = {"solver": dict(solver)} if solver else {}
+    return [
+        Point(
+            "depth",
+            f"knee-{k:g}",
+            {"knee_flexion_deg": float(k), "posture_deg": list(balanced_posture(k)), **extra},
+            seed=i,
+        )
+        for i, k in enumerate(depth_family(count))
+    ]
+
+
 def solve_sensitivity_point(point: Point, checkpoint_dir: str) -> dict[str, Any]:
-    """The optimum of one scaled model (see the module docstring); its solve checkpoints to
-    ``checkpoint_dir``, so a retried or resumed point continues where it stopped."""
+    """The squat optimum of one scaled model (see the module docstring)."""
+    p = point.params
+    scaling = {} if p["parameter"] is None else {p["parameter"]: p["factor"]}
+    return _solve(point, checkpoint_dir, "squat", scaling, ("squat",))
+
+
+def solve_depth_point(point: Point, checkpoint_dir: str) -> dict[str, Any]:
+    """The optimum from one static start posture of the depth family, warm-started from the
+    best of the shipped optima (squat, preferred, deep) at this posture."""
+    return _solve(
+        point, checkpoint_dir, point.params["posture_deg"], {}, ("squat", "preferred", "deep")
+    )
+
+
+def _solve(point: Point, checkpoint_dir: str, posture, scaling, warm_from) -> dict[str, Any]:
+    """One point's solve: a cold start and a warm start from the best shipped optimum of
+    ``warm_from``, both polished; it checkpoints to ``checkpoint_dir``, so a retried or
+    resumed point continues where it stopped."""
     from optimal.engine import SerialEngine
     from optimal.solver import SolverSettings, StartResult, solve
     from optimal.switch_times import objective, params_to_schedule, schedule_to_params
 
     t0 = time.time()
-    p = point.params
-    scaling = {} if p["parameter"] is None else {p["parameter"]: p["factor"]}
-    budgets = p.get("solver", {})
     settings = SolverSettings(
-        posture="squat", starts=1, seed=point.seed, workers=1, scaling=scaling, **budgets
+        posture=posture,
+        starts=1,
+        seed=point.seed,
+        workers=1,
+        scaling=scaling,
+        **point.params.get("solver", {}),
     )
-    nominal = load_reference("Jump-v0", "squat")
-    x = schedule_to_params(nominal.schedule, 2)
-    warm = StartResult(-1, [float(v) for v in x], -objective((x, 2, "squat", scaling)), 1, 0.0)
+    warm = None
+    for name in warm_from:
+        x = schedule_to_params(load_reference("Jump-v0", name).schedule, 2)
+        h = -objective((x, 2, posture, scaling))
+        if warm is None or h > warm.jump_height:
+            warm = StartResult(-1, [float(v) for v in x], h, 1, 0.0)
     ckpt = Path(checkpoint_dir) / f"{point.key}.ckpt"
     ckpt.parent.mkdir(parents=True, exist_ok=True)
     state = solve(
         settings, ckpt, resume=True, log=lambda s: None, warm_start=warm, engine=SerialEngine()
     )
     by_seed = {r.seed: r.jump_height for r in state.polished_all}
-    best = state.polished
-    tr = _run(params_to_schedule(np.asarray(best.x), 2), scaling)
+    schedule = params_to_schedule(np.asarray(state.polished.x), 2)
+    tr = _run(schedule, scaling, posture)
+    on_ground = ~tr.in_flight
     return {
         "height": float(tr.jump_height),
-        "lift_off_time": tr.lift_off_time,
-        "lowest_com": float(np.min(tr.com[:, 1])),
+        "lift_off_time": float(tr.lift_off_time),
+        "start_com_height": float(tr.com[0, 1]),
+        "lowest_com": float(np.min(tr.com[on_ground, 1])),
         "warm_start_height": warm.jump_height,
         "warm_polished_height": by_seed.get(-1),
         "cold_polished_height": by_seed.get(state.done[0].seed) if state.done else None,
         "cold_start_height": state.done[0].jump_height if state.done else None,
         "evaluations": state.evaluations,
         "wall_time_s": time.time() - t0,
-        "switches": _switch_lists(params_to_schedule(np.asarray(best.x), 2)),
+        "switches": _switch_lists(schedule),
     }
 
 
@@ -145,7 +187,7 @@ def _switch_lists(schedule: SwitchSchedule) -> dict[str, list[list[float]]]:
     return {name: [list(map(float, iv)) for iv in ivs] for name, ivs in schedule.intervals.items()}
 
 
-def _run(schedule: SwitchSchedule, scaling: dict[str, float]):
-    from optimal.switch_times import worker_simulator
+def _run(schedule: SwitchSchedule, scaling: dict[str, float], posture="squat"):
+    from optimal.switch_times import posture_of, worker_simulator
 
-    return simulate(schedule, posture="squat", sim=worker_simulator(scaling))
+    return simulate(schedule, posture=posture_of(posture), sim=worker_simulator(scaling))

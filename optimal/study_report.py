@@ -17,17 +17,85 @@ from optimal.study_points import Point
 
 def report(name: str, points: list[Point], records: dict[str, dict], folder: Path) -> str:
     missing = [p.key for p in points if p.key not in records]
-    lines = {"sensitivity": _sensitivity_table, "timing": _timing_table}[name](points, records)
+    lines = TABLES[name](points, records)
     if missing:
         lines.append(f"\n{len(missing)} point(s) without a record: {', '.join(missing)}")
     text = "\n".join(lines)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "table.md").write_text(text + "\n")
     if len(records) > 1:
-        {"sensitivity": _sensitivity_figure, "timing": _timing_figure}[name](
-            points, records, folder / f"{name}.png"
-        )
+        FIGURES[name](points, records, folder / f"{name}.png")
     return text
+
+
+# Domire & Challis (2007): their model jumps 0.19 m from the standard posture (a typical
+# participant's preferred one, knee flexion 74.7 deg in Table II) and 0.26 m from its optimal,
+# deepest feasible one (105 deg knee flexion), pushing 44 % longer (L86-88).
+DOMIRE_STANDARD = {"knee_flexion_deg": 74.7, "height_m": 0.19}
+DOMIRE_DEEPEST = {"knee_flexion_deg": 105.0, "height_m": 0.26, "time_ratio": 1.44}
+
+
+def _depth_rows(points: list[Point], records: dict[str, dict]) -> list[tuple[Point, dict]]:
+    return [(p, records[p.key]) for p in points if p.key in records]
+
+
+def _depth_table(points: list[Point], records: dict[str, dict]) -> list[str]:
+    rows = _depth_rows(points, records)
+    lines = [
+        "| knee flexion (deg) | start (ankle, knee, hip deg) | start COM (m) | height (cm) | "
+        "contact time (s) | lowest COM (m) | warm / cold start, polished (cm) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for p, r in rows:
+        angles = ", ".join(f"{a:.1f}" for a in p.params["posture_deg"])
+        starts = " / ".join(
+            "n/a" if v is None else f"{v * 100:.2f}"
+            for v in (r.get("warm_polished_height"), r.get("cold_polished_height"))
+        )
+        lines.append(
+            f"| {p.params['knee_flexion_deg']:.1f} | {angles} | {r['start_com_height']:.3f} | "
+            f"{r['height'] * 100:.2f} | {r['lift_off_time']:.3f} | {r['lowest_com']:.3f} | "
+            f"{starts} |"
+        )
+    if len(rows) >= 2:
+        (ps, rs) = min(
+            rows, key=lambda pr: abs(pr[0].params["knee_flexion_deg"] - 74.7)
+        )  # the family's nearest to Domire & Challis's standard posture
+        (pd, rd) = rows[-1]
+        lines += [
+            "",
+            f"Deepest ({pd.params['knee_flexion_deg']:.1f} deg) against standard "
+            f"({ps.params['knee_flexion_deg']:.1f} deg, the nearest to Domire & Challis's "
+            f"74.7): height {rd['height'] / rs['height']:.2f}x (their model "
+            f"{DOMIRE_DEEPEST['height_m'] / DOMIRE_STANDARD['height_m']:.2f}x), contact time "
+            f"{rd['lift_off_time'] / rs['lift_off_time']:.2f}x (theirs "
+            f"{DOMIRE_DEEPEST['time_ratio']:.2f}x).",
+        ]
+    return lines
+
+
+def _depth_figure(points: list[Point], records: dict[str, dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = _depth_rows(points, records)
+    k = [p.params["knee_flexion_deg"] for p, _ in rows]
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    ax.plot(k, [r["height"] * 100 for _, r in rows], "o-", label="this model, optimum")
+    for d, label in ((DOMIRE_STANDARD, "standard"), (DOMIRE_DEEPEST, "optimal, deepest")):
+        ax.plot(d["knee_flexion_deg"], d["height_m"] * 100, "s", color="tab:red")
+        ax.annotate(f"Domire & Challis {label}", (d["knee_flexion_deg"], d["height_m"] * 100),
+                    textcoords="offset points", xytext=(5, -12), fontsize=8)  # fmt: skip
+    ax.set(xlabel="start knee flexion (deg)", ylabel="jump height (cm)")
+    tx = ax.twinx()
+    tx.plot(k, [r["lift_off_time"] for _, r in rows], "^--", color="tab:gray")
+    tx.set_ylabel("ground-contact time (s)", color="tab:gray")
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def elasticities(points: list[Point], records: dict[str, dict]) -> dict[str, float]:
@@ -165,3 +233,7 @@ def _timing_figure(points: list[Point], records: dict[str, dict], path: Path) ->
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+TABLES = {"sensitivity": _sensitivity_table, "depth": _depth_table, "timing": _timing_table}
+FIGURES = {"sensitivity": _sensitivity_figure, "depth": _depth_figure, "timing": _timing_figure}

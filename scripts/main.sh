@@ -27,6 +27,11 @@ for posture in ("squat", "preferred", "deep"):
           f" cm), lift-off {ref.lift_off_time:.3f} s, peak GRF {ref.peak_vertical_grf_bw:.2f} BW (10 ms mean)")
 PY
 python -m optimal.ankle --replay
+# The studies of the optimum on an embedded local Ray: the shipped records are reused (only
+# points without a record are solved); the timing map is re-simulated from scratch here.
+python -m optimal.study timing --out runs/main_job_studies --no-progress
+python -m optimal.study sensitivity --report
+python -m optimal.study depth --report
 for d in agents/pretrained/*-*/; do
   [ -d "$d" ] || continue
   case "$d" in

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shlex
 from pathlib import Path
 
@@ -171,3 +172,27 @@ def test_an_error_while_training_is_not_reported_as_a_usage_error(monkeypatch, t
     monkeypatch.setattr(module, "train", broken)
     with pytest.raises(ValueError, match="diverged"):
         module.main(["--env", "RodJump-v0", "--runs", str(tmp_path)])
+
+
+def test_the_benchmark_sweep_runs_each_seed_as_a_ray_task_with_its_own_run(tmp_path):
+    """agents.benchmark on an embedded Ray: one record per (config, algo, seed), each run in
+    its own task folder with its own TensorBoard log; a task folder's unfinished run (a
+    worker killed mid-run) is the one a retried task resumes."""
+    pytest.importorskip("ray")
+    from agents.benchmark import main as benchmark
+    from agents.benchmark import unfinished_run
+
+    out, runs = tmp_path / "bench", tmp_path / "runs"
+    args = ["--configs", "RodJump-v0", "--algos", "ppo", "--seeds", "0", "1"]
+    args += ["--timesteps", "256", "--episodes", "1", "--out", str(out), "--runs", str(runs)]
+    assert benchmark([*args, "--workers", "2"]) == 0
+    records = json.loads((out / "results.json").read_text())
+    assert sorted(r["seed"] for r in records) == [0, 1]
+    dirs = {Path(r["run_dir"]) for r in records}
+    assert len(dirs) == 2 and all((d / "tb").is_dir() and d.is_relative_to(runs) for d in dirs)
+    root = Path(records[0]["run_dir"]).parents[2]
+    assert unfinished_run(root) is None  # finished runs are never resumed
+    half = root / "RodJump-v0" / "ppo" / "0_killed"
+    half.mkdir(parents=True)
+    (half / "config.yml").write_text("{}")
+    assert unfinished_run(root) == half
