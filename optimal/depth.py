@@ -36,7 +36,12 @@ def balanced_posture(knee_flexion_deg: float) -> tuple[float, float, float]:
         phi = segment_directions(q[0], q[1], q[2], body.foot_flat_phi0_rad)
         return float(com_position(phi, body)[0]) - mid_foot
 
-    hip = brentq(com_x, 20.0, 200.0, xtol=1e-9)  # flexing the hip moves the COM forward
+    try:  # flexing the hip moves the COM forward
+        hip = brentq(com_x, 20.0, 200.0, xtol=1e-9)
+    except ValueError:
+        raise ValueError(
+            f"no hip angle puts the COM over the mid-foot at knee flexion {knee_flexion_deg!r}"
+        ) from None
     return (round(float(ankle), 6), round(float(knee), 6), round(float(hip), 6))
 
 

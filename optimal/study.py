@@ -1,7 +1,7 @@
 """Studies of the Jump-v0 optimum, one point per Ray task, one JSON record per point.
 
     python -m optimal.study sensitivity [--parameters strength speed] [--factors 0.9 1.1]
-    python -m optimal.study depth [--depths 7]
+    python -m optimal.study depth [--depths 7 | --knee-flexions 40 80]
     python -m optimal.study timing [--muscles SOL VAS] [--shifts -0.05 0.05]
     python -m optimal.study NAME --report        # the table and figure from the records
 
@@ -64,7 +64,7 @@ STUDIES: dict[str, tuple[Callable[[argparse.Namespace], list[Point]], Callable]]
         lambda a: sensitivity_points(tuple(a.parameters), tuple(a.factors), _solver(a)),
         solve_sensitivity_point,
     ),
-    "depth": (lambda a: depth_points(a.depths, _solver(a)), solve_depth_point),
+    "depth": (lambda a: depth_points(a.depths, _solver(a), a.knee_flexions), solve_depth_point),
     "timing": (lambda a: timing_points(tuple(a.muscles), tuple(a.shifts)), timing_point),
 }
 RECORD_FIELDS = ("study", "key", "params", "height", "lift_off_time", "evaluations", "seed")
@@ -178,6 +178,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--parameters", nargs="+", default=list(PARAMETERS), help="sensitivity")
     ap.add_argument("--factors", nargs="+", type=float, default=list(SENSITIVITY_FACTORS))
     ap.add_argument("--depths", type=int, default=7, help="depth: postures in the family")
+    ap.add_argument(
+        "--knee-flexions", nargs="+", type=float, default=None, help="depth: these postures"
+    )
     ap.add_argument("--muscles", nargs="+", default=list(MUSCLES), help="timing")
     ap.add_argument("--shifts", nargs="+", type=float, default=list(TIMING_SHIFTS))
     ap.add_argument("--address", default=None, help="a running Ray cluster (e.g. auto)")

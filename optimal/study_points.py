@@ -84,11 +84,21 @@ def timing_points(
     return points
 
 
-def depth_points(count: int = 7, solver: dict[str, int] | None = None) -> list[Point]:
-    """Static start postures from shallow to the deepest held (``optimal.depth``)."""
-    from optimal.depth import balanced_posture, depth_family
+def depth_points(
+    count: int = 7, solver: dict[str, int] | None = None, knee_flexions=None
+) -> list[Point]:
+    """Static start postures from shallow to the deepest held (``optimal.depth``), or the
+    family's postures at the given knee flexions (deg), each checked to be holdable."""
+    from optimal.depth import balanced_posture, depth_family, holds_statically
 
     extra = {"solver": dict(solver)} if solver else {}
+    if knee_flexions:
+        for k in knee_flexions:
+            q = balanced_posture(k) if 0.0 < k < 180.0 else None
+            if q is None or not holds_statically(q):
+                raise ValueError(
+                    f"the start posture at knee flexion {k!r} deg {q} cannot be held statically"
+                )
     return [
         Point(
             "depth",
@@ -96,7 +106,7 @@ def depth_points(count: int = 7, solver: dict[str, int] | None = None) -> list[P
             {"knee_flexion_deg": float(k), "posture_deg": list(balanced_posture(k)), **extra},
             seed=i,
         )
-        for i, k in enumerate(depth_family(count))
+        for i, k in enumerate(knee_flexions or depth_family(count))
     ]
 
 

@@ -227,7 +227,9 @@ def _timing_figure(points: list[Point], records: dict[str, dict], path: Path) ->
     ax.set_yticks(range(len(muscles)), muscles)
     for (i, j), v in np.ndenumerate(grid):
         if np.isfinite(v):
-            ax.text(j, i, f"{v:.1f}", ha="center", va="center", color="w", fontsize=8)
+            dark = v < 0.5 * np.nanmin(grid)  # white on the dark end of the colour map
+            ax.text(j, i, f"{v:.1f}", ha="center", va="center", fontsize=8,
+                    color="w" if dark else "k")  # fmt: skip
     ax.set(xlabel="shift of the muscle's switch times (% of contact time)")
     fig.colorbar(im, label="height change (% of the optimum)")
     fig.tight_layout()

@@ -4,12 +4,13 @@
 
 Random actions (drawn up front, so the sampler is not timed), one process, the same run
 measures both, interleaved: each env one window per round, the best of 5 windows kept
-(Hopper-v5 needs `pip install mujoco`; it is skipped with a note if absent).  Then the native vector envs
-(``gym.make_vec(..., vectorization_mode="vector_entry_point")``) of Jump-v0, AnkleJump-v0 and
-RodJump-v0 at N = 1, 4, 16, 64 beside ``SyncVectorEnv`` of N single envs (steps/s summed over
-the sub-envs, and what the native env's batched physics alone would give), the runs per second
-of the simulation core on the squat optimum (what the bang-bang solver evaluates), the time of
-one reset and peak memory per env (tracemalloc of constructing and stepping one env).
+(Hopper-v5 needs `pip install mujoco`; it is skipped with a note if absent).  Then the native
+vector envs (``gym.make_vec(..., vectorization_mode="vector_entry_point")``) of Jump-v0,
+AnkleJump-v0 and RodJump-v0 at N = 1, 4, 16, 64 beside ``SyncVectorEnv`` of N single envs
+(steps/s summed over the sub-envs, and what the native env's batched physics alone would
+give), the runs per second of the simulation core on the squat optimum (what the bang-bang
+solver evaluates), the time of one reset and peak memory per env (tracemalloc of constructing
+and stepping one env).
 
 ``--baseline DIR`` compares this tree with another checkout of the project (e.g. a
 ``git worktree`` of an earlier commit) in the same run: each round measures Jump-v0 and

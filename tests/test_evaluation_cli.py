@@ -101,6 +101,7 @@ def test_the_package_declares_its_license_and_the_extras_its_tools_need():
     extras = meta["optional-dependencies"]
     assert any(d.startswith("mujoco") for d in extras["bench"])
     assert any(d.startswith("moviepy") for d in extras["video"])
+    assert any(d.startswith("ray") for d in extras["ray"])  # the studies' engine
 
 
 def test_hopper_runs_beside_the_jumper_in_the_benchmark():

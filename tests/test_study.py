@@ -17,6 +17,7 @@ from optimal.reference import load_reference
 from optimal.scaling import Scaling
 from optimal.study import main, read_records, run_study, write_record
 from optimal.study_points import (
+    depth_points,
     sensitivity_points,
     solve_sensitivity_point,
     timing_point,
@@ -56,6 +57,8 @@ def test_scaled_parameters_scale_what_they_name_and_nothing_else():
         (lambda: sensitivity_points(("speed",), (-0.5,)), "speed factor .* got -0.5"),
         (lambda: timing_points(("QUAD",)), "unknown muscle 'QUAD'"),
         (lambda: timing_points(("SOL",), (1.5,)), "shift .* got 1.5"),
+        (lambda: depth_points(knee_flexions=(150.0,)), "knee flexion 150.0 deg .* cannot be held"),
+        (lambda: depth_points(1), "at least 2 depths, got 1"),
     ],
 )
 def test_bad_study_input_is_a_clear_error(call, match):
