@@ -7,6 +7,7 @@ by construction: the problem is in :mod:`optimal.switch_times`, the solver in
 :mod:`optimal.solver`.
 
     python -m optimal.bangbang --posture squat [--starts 8] [--seed 0] [--workers 2]
+        [--engine ray [--address auto] | --engine processes]
 
 writes ``optimal/reference/Jump-v0-<posture>.json`` (one file per posture); ``--resume``
 continues an interrupted solve from its checkpoint.
@@ -15,6 +16,7 @@ continues an interrupted solve from its checkpoint.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import platform
 import time
@@ -136,6 +138,14 @@ def _parser() -> argparse.ArgumentParser:
         "simulated on the current model, joins the final polish as a candidate",
     )
     ap.add_argument("--out", type=Path, default=None, help="reference JSON to write")
+    ap.add_argument(
+        "--engine",
+        choices=["ray", "processes"],
+        default="ray",
+        help="where the evaluations run: Ray tasks (embedded on --workers CPUs, or the "
+        "cluster at --address) or a local process pool",
+    )
+    ap.add_argument("--address", default=None, help="with --engine ray: a running cluster")
     return ap
 
 
@@ -173,15 +183,23 @@ def main(argv: list[str] | None = None) -> int:
     ckpt.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     evals0 = load_checkpoint(ckpt).evaluations if args.resume and ckpt.exists() else 0
-    state = solve(
-        settings,
-        ckpt,
-        resume=args.resume,
-        repolish=args.repolish,
-        needle_rounds=args.needle_rounds,
-        log=lambda s: print(f"[{time.time() - t0:7.1f} s] {s}", flush=True),
-        warm_start=_warm_start(args.warm_start, args.posture),
-    )
+    if args.engine == "ray":
+        from optimal.engine import RayEngine, ray_session
+
+        session = ray_session(args.address, args.workers)
+    else:
+        session = contextlib.nullcontext(None)
+    with session as cpus:
+        state = solve(
+            settings,
+            ckpt,
+            resume=args.resume,
+            repolish=args.repolish,
+            needle_rounds=args.needle_rounds,
+            log=lambda s: print(f"[{time.time() - t0:7.1f} s] {s}", flush=True),
+            warm_start=_warm_start(args.warm_start, args.posture),
+            engine=RayEngine(cpus) if cpus else None,
+        )
     wall = time.time() - t0
     ref = write_reference(state, args.out)
     print(

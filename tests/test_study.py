@@ -156,3 +156,17 @@ def test_a_depth_point_starts_from_its_posture_and_reports_its_push(tmp_path):
     assert rec["height"] > 0.1 and rec["lift_off_time"] > 0.1
     assert rec["lowest_com"] <= rec["start_com_height"] + 1e-9
     assert rec["height"] >= rec["warm_start_height"] - 1e-12
+
+
+def test_the_ray_engine_evaluates_as_this_process_does():
+    pytest.importorskip("ray")
+    from optimal.engine import RayEngine, SerialEngine, ray_session
+    from optimal.switch_times import objective, schedule_to_params
+
+    x = schedule_to_params(load_reference("Jump-v0", "squat").schedule, 2)
+    rng = np.random.default_rng(0)
+    items = [(np.clip(x + rng.normal(0, 0.01, x.size), 0, 1), 2, "squat") for _ in range(5)]
+    with ray_session(None, 2) as cpus:
+        got = RayEngine(cpus).map(objective, items)
+        one = RayEngine(cpus).apply(objective, (items[0],))
+    assert got == SerialEngine().map(objective, items) and one == got[0]
