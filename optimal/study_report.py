@@ -57,7 +57,7 @@ def _depth_table(points: list[Point], records: dict[str, dict]) -> list[str]:
             f"{r['height'] * 100:.2f} | {r['lift_off_time']:.3f} | {r['lowest_com']:.3f} | "
             f"{starts} |"
         )
-    if len(rows) >= 2:
+    if len(rows) >= 2 and points[-1].key in records:  # the ratio needs the deepest point
         (ps, rs) = min(
             rows, key=lambda pr: abs(pr[0].params["knee_flexion_deg"] - 74.7)
         )  # the family's nearest to Domire & Challis's standard posture
