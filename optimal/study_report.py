@@ -82,17 +82,19 @@ def _depth_figure(points: list[Point], records: dict[str, dict], path: Path) -> 
 
     rows = _depth_rows(points, records)
     k = [p.params["knee_flexion_deg"] for p, _ in rows]
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
     ax.plot(k, [r["height"] * 100 for _, r in rows], "o-", label="this model, optimum")
     for d, label in ((DOMIRE_STANDARD, "standard"), (DOMIRE_DEEPEST, "optimal, deepest")):
         ax.plot(d["knee_flexion_deg"], d["height_m"] * 100, "s", color="tab:red")
         ax.annotate(f"Domire & Challis {label}", (d["knee_flexion_deg"], d["height_m"] * 100),
-                    textcoords="offset points", xytext=(5, -12), fontsize=8)  # fmt: skip
+                    textcoords="offset points", xytext=(-60, 8), fontsize=8)  # fmt: skip
     ax.set(xlabel="start knee flexion (deg)", ylabel="jump height (cm)")
-    tx = ax.twinx()
-    tx.plot(k, [r["lift_off_time"] for _, r in rows], "^--", color="tab:gray")
-    tx.set_ylabel("ground-contact time (s)", color="tab:gray")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="lower left", fontsize=8)
+    bx.plot(k, [r["lift_off_time"] for _, r in rows], "^-", label="ground-contact time (s)")
+    bx.plot(k, [r["start_com_height"] for _, r in rows], "o--", label="start COM height (m)")
+    bx.plot(k, [r["lowest_com"] for _, r in rows], "v--", label="lowest COM height (m)")
+    bx.set(xlabel="start knee flexion (deg)")
+    bx.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
