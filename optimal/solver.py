@@ -81,6 +81,8 @@ class SolveState:
     evaluations: int = 0
     polished: StartResult | None = None
     polished_all: list[StartResult] = field(default_factory=list)  # every polished candidate
+    # polish results finished so far, by candidate index, when candidates run one at a time
+    polish_partial: dict[int, tuple] = field(default_factory=dict)
     needles_done: bool = False  # the needle rounds after the polish are finished
 
 
@@ -109,6 +111,7 @@ def load_checkpoint(path: Path) -> SolveState:
         raise ValueError(f"{path} is not a bang-bang solver checkpoint")
     # checkpoints written before a field existed get its default
     state.__dict__.setdefault("polished_all", [])
+    state.__dict__.setdefault("polish_partial", {})
     state.__dict__.setdefault("needles_done", False)
     for name, f in SolverSettings.__dataclass_fields__.items():
         state.settings.__dict__.setdefault(name, f.default)
@@ -314,7 +317,15 @@ def _polish_best(pool, state: SolveState, prior, checkpoint: Path, log, warm=Non
         for c in candidates
     ]
     t0 = time.time()
-    results = pool.map(_polish_job, jobs, chunksize=1)
+    if getattr(pool, "workers", None) == 1:  # one at a time: a kill loses one candidate only
+        for k, job in enumerate(jobs):
+            if k not in state.polish_partial:
+                state.polish_partial[k] = pool.apply(_polish_job, (job,))
+                _save(state, checkpoint)
+        results = [state.polish_partial[k] for k in range(len(jobs))]
+    else:
+        results = pool.map(_polish_job, jobs, chunksize=1)
+    state.polish_partial = {}
     state.polished_all = []
     for c, (x, h, evals, history) in zip(candidates, results, strict=True):
         state.evaluations += evals

@@ -170,3 +170,36 @@ def test_the_ray_engine_evaluates_as_this_process_does():
         got = RayEngine(cpus).map(objective, items)
         one = RayEngine(cpus).apply(objective, (items[0],))
     assert got == SerialEngine().map(objective, items) and one == got[0]
+
+
+def test_a_polish_killed_between_candidates_resumes_with_the_ones_done(tmp_path, monkeypatch):
+    """With one worker the final polish saves each candidate's result as it finishes, so a
+    solve killed after the first candidate redoes only the second, and ends as an unbroken
+    solve does."""
+    import optimal.solver as solver
+    from optimal.engine import SerialEngine
+    from optimal.solver import SolverSettings, StartResult, load_checkpoint, solve
+    from optimal.switch_times import objective, schedule_to_params
+
+    x = schedule_to_params(load_reference("Jump-v0", "squat").schedule, 2)
+    warm = StartResult(-1, [float(v) for v in x], -objective((x, 2, "squat")), 1, 0.0)
+    settings = SolverSettings(starts=1, workers=1, **QUICK_SOLVER)
+    quiet = {"log": lambda s: None, "warm_start": warm, "engine": SerialEngine()}
+    whole = solve(settings, tmp_path / "whole.ckpt", **quiet)
+    real, calls = solver._polish_job, []
+
+    def dies_on_the_second(job):
+        calls.append(job)
+        if len(calls) == 2:
+            raise KeyboardInterrupt("killed")
+        return real(job)
+
+    monkeypatch.setattr(solver, "_polish_job", dies_on_the_second)
+    with pytest.raises(KeyboardInterrupt):
+        solve(SolverSettings(starts=1, workers=1, **QUICK_SOLVER), tmp_path / "k.ckpt", **quiet)
+    assert list(load_checkpoint(tmp_path / "k.ckpt").polish_partial) == [0]
+    monkeypatch.setattr(solver, "_polish_job", lambda job: calls.append(job) or real(job))
+    again = solve(settings, tmp_path / "k.ckpt", resume=True, **quiet)
+    assert len(calls) == 3  # the first candidate was not polished again
+    assert again.polished.jump_height == whole.polished.jump_height
+    assert again.polished.x == whole.polished.x
