@@ -12,7 +12,6 @@ newest state of the run.
 from __future__ import annotations
 
 import json
-import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +19,7 @@ from pathlib import Path
 import yaml
 
 from agents.config import normalize_kwargs, resolve_config
+from optimal.revision import git_revision
 
 
 def new_run_dir(run_root: Path, env_id: str, algo: str, seed: int) -> Path:
@@ -102,26 +102,6 @@ def keep_latest_replay_buffer(run_dir: Path) -> None:
     )
     for path in buffers[:-1]:
         path.unlink()
-
-
-def git_revision() -> str:
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            check=True,
-            cwd=Path(__file__).parent,
-        )
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain"],
-            capture_output=True,
-            text=True,
-            cwd=Path(__file__).parent,
-        ).stdout.strip()
-        return out.stdout.strip() + (" (dirty)" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def run_command(

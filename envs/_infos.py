@@ -22,11 +22,12 @@ def batch_infos(n: int, entries: Entries, add_info: Callable[..., dict[str, Any]
     """The infos of ``entries`` over ``n`` sub-envs; ``add_info``: the vector env's
     ``_add_info``, which does one or two entries faster itself and what is not a plain
     value."""
-    if len(entries) <= 2:
-        nested, columns = entries, {}
-    else:
-        columns, nested = _columns(entries)
     infos: dict[str, Any] = {}
+    if len(entries) <= 2:
+        for i, info in entries:
+            infos = add_info(infos, info, i)
+        return infos
+    columns, nested = _columns(entries)
     for key, (rows, values) in columns.items():
         infos[key], infos[f"_{key}"] = _info_array(n, rows, values)
     for i, info in nested:

@@ -15,7 +15,7 @@ constants.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 from envs._common import check_factor
@@ -53,13 +53,6 @@ class Scaling:
         if unknown:
             raise ValueError(f"unknown model parameter {unknown[0]!r}; known: {PARAMETERS}")
         return cls(**factors)
-
-    @property
-    def is_nominal(self) -> bool:
-        return all(getattr(self, name) == 1.0 for name in PARAMETERS)
-
-    def factors(self) -> dict[str, float]:
-        return asdict(self)
 
     def simulator(self, physics_dt: float) -> JumperSimulator:
         """A jumper simulator of the scaled model."""

@@ -22,7 +22,6 @@ import argparse
 import json
 import os
 import platform
-import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -30,6 +29,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from optimal.revision import git_revision
 from optimal.scaling import PARAMETERS
 from optimal.study_points import (
     SENSITIVITY_FACTORS,
@@ -68,25 +68,6 @@ STUDIES: dict[str, tuple[Callable[[argparse.Namespace], list[Point]], Callable]]
     "timing": (lambda a: timing_points(tuple(a.muscles), tuple(a.shifts)), timing_point),
 }
 RECORD_FIELDS = ("study", "key", "params", "height", "lift_off_time", "evaluations", "seed")
-
-
-def git_revision() -> str:
-    """The commit of the code that ran (with "+dirty" if the tree had changes)."""
-    here = Path(__file__).resolve().parents[1]
-    try:
-        rev = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=here,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return rev + ("+dirty" if dirty else "")
 
 
 def read_records(folder: Path, points: list[Point]) -> dict[str, dict[str, Any]]:

@@ -43,30 +43,6 @@ import envs  # noqa: F401
 WINDOWS = 5  # every rate is the best of 5 windows: the one the machine disturbed least
 
 
-def steps_per_second(
-    env_id: str, seconds: float, windows: int = 1, clock=time.perf_counter, **kwargs
-) -> tuple[float, float]:
-    """(steps/s, real-time factor) of random actions, the best of ``windows`` equal windows
-    of ``clock`` (on a shared machine the best window is the one least disturbed)."""
-    env = gym.make(env_id, **kwargs)
-    env.reset(seed=0)
-    env.action_space.seed(0)
-    for _ in range(200):  # warm-up (numba compile, caches)
-        _, _, te, tr, _ = env.step(env.action_space.sample())
-        if te or tr:
-            env.reset()
-    best = 0.0
-    for _ in range(windows):
-        n, t0 = 0, clock()
-        while clock() - t0 < seconds / windows:
-            _, _, te, tr, _ = env.step(env.action_space.sample())
-            n += 1
-            if te or tr:
-                env.reset()
-        best = max(best, n / (clock() - t0))
-    return best, best * env.unwrapped.dt
-
-
 def _random_actions(space: gym.spaces.Box, count: int = 4096) -> np.ndarray:
     """``count`` uniform random actions of ``space``, drawn up front (seed 0): ``Box.sample``
     costs about 100 us a call here, as much as a Jump-v0 step, and would swamp the envs."""
@@ -122,23 +98,38 @@ def _vector_stepper(env_id: str, num_envs: int, mode: str, **kwargs):
 
 
 def best_rates(
-    steppers: dict, seconds: float, rounds: int = WINDOWS, after_warm_up=None
+    steppers: dict,
+    seconds: float,
+    rounds: int = WINDOWS,
+    after_warm_up=None,
+    clock=time.perf_counter,
 ) -> dict[str, float]:
     """Steps/s of each named stepper over ``seconds`` each, measured in turn, one window each
     per round, the best window of each kept: every stepper sees the same machine, so on a
     shared one the ratios between them mean something.  Round 0 (0.2 s each) warms up (numba
-    compile, caches), then ``after_warm_up()`` is called if given."""
+    compile, caches), then ``after_warm_up()`` is called if given.  Windows are timed by
+    ``clock``."""
     best = dict.fromkeys(steppers, 0.0)
     for k in range(rounds + 1):
         if k == 1 and after_warm_up is not None:
             after_warm_up()
         for name, step in steppers.items():
-            n, t0 = 0, time.perf_counter()
-            while time.perf_counter() - t0 < (seconds / rounds if k else 0.2):
+            n, t0 = 0, clock()
+            while clock() - t0 < (seconds / rounds if k else 0.2):
                 n += step()
             if k:
-                best[name] = max(best[name], n / (time.perf_counter() - t0))
+                best[name] = max(best[name], n / (clock() - t0))
     return best
+
+
+def steps_per_second(
+    env_id: str, seconds: float, windows: int = 1, clock=time.perf_counter, **kwargs
+) -> tuple[float, float]:
+    """(steps/s, real-time factor) of one env alone, the best of ``windows`` windows of
+    ``clock`` (``best_rates`` of one stepper)."""
+    step, dt = _single_stepper(env_id, **kwargs)
+    rate = best_rates({env_id: step}, seconds, windows, clock=clock)[env_id]
+    return rate, rate * dt
 
 
 def vector_table(seconds: float, hopper: bool, sizes=(1, 4, 16, 64)) -> None:

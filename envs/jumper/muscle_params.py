@@ -136,14 +136,11 @@ class MuscleParameters:
         Raises:
             ValueError: if a factor is not a finite number > 0 (naming it).
         """
-        factors = {"strength": strength, "speed": speed, "compliance": compliance}
-        for name, f in factors.items():
-            check_factor(name, f)
         return replace(
             self,
-            F0_N=self.F0_N * float(strength),
-            vmax_m_s=self.vmax_m_s * float(speed),
-            eps0=self.eps0 * float(compliance),
+            F0_N=self.F0_N * check_factor("strength", strength),
+            vmax_m_s=self.vmax_m_s * check_factor("speed", speed),
+            eps0=self.eps0 * check_factor("compliance", compliance),
         )
 
     def kernel_table(self) -> np.ndarray:
