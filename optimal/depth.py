@@ -4,7 +4,9 @@ Domire & Challis (2007) compare a standard start posture with deeper ones.  One 
 static squats, by depth: the knee flexion k (deg from straight) is the depth; the ankle
 dorsiflexes in proportion, k * 27.5 / 93.8 (the ankle-to-knee flexion ratio of their deep
 squats, Table II); the hip flexes until the whole-body COM is over the middle of the foot
-(as the shipped "squat" posture is chosen, ``envs.jumper.posture``).  A posture is held when
+(as the shipped "squat" posture is chosen, ``envs.jumper.posture``).  ``balanced_posture``
+also places the COM anywhere over the foot with any ankle angle: the three coordinates of the
+posture study (``optimal.posture_search``).  A posture is held when
 the simulator can start from it: the COM over the foot and a static optimization of the
 muscle forces that meets the joint moments (``JumperSimulator.reset``).
 """
@@ -23,34 +25,42 @@ ANKLE_PER_KNEE = 27.5 / 93.8  # Domire & Challis 2007 Table II, deep squat (flex
 SHALLOWEST_KNEE_FLEXION_DEG = 30.0
 
 
-def balanced_posture(knee_flexion_deg: float) -> tuple[float, float, float]:
-    """Joint angles (ankle, knee, hip) in deg of the family's posture at this knee flexion:
-    the hip flexed until the COM is over the middle of the foot."""
-    ankle = STANDING_DEG[0] - ANKLE_PER_KNEE * knee_flexion_deg
-    knee = STANDING_DEG[2] - knee_flexion_deg
+def balanced_posture(
+    knee_flexion_deg: float, ankle_dorsiflexion_deg: float | None = None, com_fraction: float = 0.5
+) -> tuple[float, float, float]:
+    """Joint angles (ankle, knee, hip) in deg of a posture at this knee flexion: the ankle
+    dorsiflexed by ``ankle_dorsiflexion_deg`` (default the family's, ``ANKLE_PER_KNEE`` times
+    the knee flexion) and the hip flexed until the COM is over the foot at ``com_fraction``
+    of its length from the toe to the heel (default 0.5, the middle of the foot)."""
+    if ankle_dorsiflexion_deg is None:
+        ankle_dorsiflexion_deg = ANKLE_PER_KNEE * knee_flexion_deg
+    ankle = STANDING_DEG[0] - ankle_dorsiflexion_deg
+    knee = STANDING_DEG[1] - knee_flexion_deg
     body = PANDY_BODY
-    mid_foot = -0.5 * body.length_m[0] * math.cos(body.foot_flat_theta1_rad)
+    com_target = -com_fraction * body.length_m[0] * math.cos(body.foot_flat_theta1_rad)
 
     def com_x(hip_deg: float) -> float:
         q = np.radians([ankle, knee, hip_deg])
         phi = segment_directions(q[0], q[1], q[2], body.foot_flat_phi0_rad)
-        return float(com_position(phi, body)[0]) - mid_foot
+        return float(com_position(phi, body)[0]) - com_target
 
     try:  # flexing the hip moves the COM forward
         hip = brentq(com_x, 20.0, 200.0, xtol=1e-9)
     except ValueError:
         raise ValueError(
-            f"no hip angle puts the COM over the mid-foot at knee flexion {knee_flexion_deg!r}"
+            f"no hip angle puts the COM over the foot at {com_fraction!r} of its length with "
+            f"knee flexion {knee_flexion_deg!r} and ankle dorsiflexion {ankle_dorsiflexion_deg!r}"
         ) from None
     return (round(float(ankle), 6), round(float(knee), 6), round(float(hip), 6))
 
 
-def holds_statically(angles_deg: tuple[float, float, float]) -> bool:
-    """Whether the jumper can start still from these joint angles."""
+def holds_statically(angles_deg: tuple[float, float, float], scaling=None) -> bool:
+    """Whether the jumper (of the model scaled by ``scaling``) can start still from these
+    joint angles."""
     from optimal.switch_times import worker_simulator
 
     try:
-        worker_simulator().reset(np.radians(angles_deg))
+        worker_simulator(scaling).reset(np.radians(angles_deg))
     except ValueError:
         return False
     return True

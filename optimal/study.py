@@ -2,6 +2,7 @@
 
     python -m optimal.study sensitivity [--parameters strength speed] [--factors 0.9 1.1]
     python -m optimal.study depth [--depths 7 | --knee-flexions 40 80]
+    python -m optimal.study posture [--starts squat deep]
     python -m optimal.study timing [--muscles SOL VAS] [--shifts -0.05 0.05]
     python -m optimal.study NAME --report        # the table and figure from the records
 
@@ -33,11 +34,14 @@ from optimal.revision import git_revision
 from optimal.scaling import PARAMETERS
 from optimal.study_points import (
     SENSITIVITY_FACTORS,
+    SHIPPED_POSTURES,
     TIMING_SHIFTS,
     Point,
     depth_points,
+    posture_points,
     sensitivity_points,
     solve_depth_point,
+    solve_posture_point,
     solve_sensitivity_point,
     timing_point,
     timing_points,
@@ -65,6 +69,7 @@ STUDIES: dict[str, tuple[Callable[[argparse.Namespace], list[Point]], Callable]]
         solve_sensitivity_point,
     ),
     "depth": (lambda a: depth_points(a.depths, _solver(a), a.knee_flexions), solve_depth_point),
+    "posture": (lambda a: posture_points(tuple(a.starts), _solver(a)), solve_posture_point),
     "timing": (lambda a: timing_points(tuple(a.muscles), tuple(a.shifts)), timing_point),
 }
 RECORD_FIELDS = ("study", "key", "params", "height", "lift_off_time", "evaluations", "seed")
@@ -162,6 +167,7 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--knee-flexions", nargs="+", type=float, default=None, help="depth: these postures"
     )
+    ap.add_argument("--starts", nargs="+", default=list(SHIPPED_POSTURES), help="posture")
     ap.add_argument("--muscles", nargs="+", default=list(MUSCLES), help="timing")
     ap.add_argument("--shifts", nargs="+", type=float, default=list(TIMING_SHIFTS))
     ap.add_argument("--address", default=None, help="a running Ray cluster (e.g. auto)")

@@ -10,6 +10,9 @@
 * ``depth`` (Domire & Challis 2007): the optimum from each static start posture of a family
   from shallow to the deepest the model holds (``optimal.depth``), solved as a sensitivity
   point, warm-started from the best of the three shipped optima at that posture.
+* ``posture`` (Domire & Challis 2007, their second run): the start posture optimised with
+  the excitations (``optimal.posture_search``) from each shipped start posture, then solved
+  at the posture found as a depth point.
 * ``timing``: the shipped squat optimum with one muscle's switch times all moved by a
   fraction of the contact time (the lift-off time): a robustness map of the optimum.
 
@@ -35,6 +38,8 @@ from optimal.scaling import PARAMETERS, Scaling
 SENSITIVITY_FACTORS = (0.8, 0.9, 1.1, 1.2)  # the issue's default list
 COMPLIANCE_EXTRA = (0.5, 2.0)  # compliance also halved and doubled
 TIMING_SHIFTS = (-0.10, -0.05, -0.02, 0.02, 0.05, 0.10)  # fractions of the contact time
+SHIPPED_POSTURES = ("squat", "preferred", "deep")  # the start postures of optimal/reference
+QUICK_SEARCH = {"cma_evals": 200, "powell_evals": 20}  # --quick posture search budgets
 
 
 @dataclass(frozen=True)
@@ -114,24 +119,88 @@ def solve_sensitivity_point(point: Point, checkpoint_dir: str) -> dict[str, Any]
     """The squat optimum of one scaled model (see the module docstring)."""
     p = point.params
     scaling = {} if p["parameter"] is None else {p["parameter"]: p["factor"]}
-    return _solve(point, checkpoint_dir, "squat", scaling, ("squat",))
+    return _solve(point, checkpoint_dir, "squat", scaling, _shipped_params(("squat",)))
 
 
 def solve_depth_point(point: Point, checkpoint_dir: str) -> dict[str, Any]:
     """The optimum from one static start posture of the depth family, warm-started from the
     best of the shipped optima (squat, preferred, deep) at this posture."""
-    return _solve(
-        point, checkpoint_dir, point.params["posture_deg"], {}, ("squat", "preferred", "deep")
+    warm = _shipped_params(SHIPPED_POSTURES)
+    return _solve(point, checkpoint_dir, point.params["posture_deg"], {}, warm)
+
+
+def posture_points(
+    starts: tuple[str, ...] = SHIPPED_POSTURES, solver: dict[str, int] | None = None
+) -> list[Point]:
+    """One joint search of posture and excitations from each shipped start posture."""
+    for s in starts:
+        if s not in SHIPPED_POSTURES:
+            raise ValueError(f"unknown start posture {s!r}; known: {SHIPPED_POSTURES}")
+    extra = {"solver": dict(solver), "search": QUICK_SEARCH} if solver else {}
+    return [
+        Point("posture", f"from-{s}", {"start": s, **extra}, seed=i) for i, s in enumerate(starts)
+    ]
+
+
+def solve_posture_point(point: Point, checkpoint_dir: str) -> dict[str, Any]:
+    """The start posture optimised with the excitations from one shipped start
+    (``optimal.posture_search``), then the bang-bang problem solved at the posture found as a
+    depth point, warm-started from the search's switches and the shipped optima."""
+    from envs.jumper.posture import POSTURES_DEG
+    from optimal.posture_search import (
+        angles_of,
+        posture_from_unit,
+        posture_powell,
+        search_posture,
+        unit_from_posture,
     )
 
+    t0 = time.time()
+    start = point.params["start"]
+    x0 = _shipped_params((start,))[0]
+    ckpt = Path(checkpoint_dir) / f"{point.key}.search.ckpt"
+    found = search_posture(
+        x0, POSTURES_DEG[start], ckpt, seed=point.seed, **point.params.get("search", {})
+    )
+    warm = [np.asarray(found["x"]), *_shipped_params(SHIPPED_POSTURES)]
+    rec = _solve(point, checkpoint_dir, found["angles_deg"], {}, warm)
+    z = np.r_[_switch_params(rec["switches"]), unit_from_posture(found["coords"])]
+    u, f, check_evals = posture_powell(
+        z, None, point.params.get("search", {}).get("powell_evals", 200)
+    )
+    return {
+        **rec,
+        "start_posture_deg": list(POSTURES_DEG[start]),
+        "posture_deg": found["angles_deg"],
+        "posture_coords": {k: float(v) for k, v in found["coords"].items()},
+        "search_height": found["height"],
+        # the posture alone re-optimised with the final switches: how far from stationary
+        "posture_check": {"height": -f, "posture_deg": list(angles_of(posture_from_unit(u)))},
+        "evaluations": rec["evaluations"] + found["evaluations"] + check_evals,
+        "wall_time_s": time.time() - t0,
+    }
 
-def _solve(point: Point, checkpoint_dir: str, posture, scaling, warm_from) -> dict[str, Any]:
-    """One point's solve: a cold start and a warm start from the best shipped optimum of
-    ``warm_from``, both polished; it checkpoints to ``checkpoint_dir``, so a retried or
-    resumed point continues where it stopped."""
+
+def _switch_params(switches: dict[str, list[list[float]]]) -> np.ndarray:
+    from optimal.switch_times import schedule_to_params
+
+    return schedule_to_params(SwitchSchedule.from_lists(switches), 2)
+
+
+def _shipped_params(names: tuple[str, ...]) -> list[np.ndarray]:
+    """The switch parameters of the shipped Jump-v0 optima of these names."""
+    from optimal.switch_times import schedule_to_params
+
+    return [schedule_to_params(load_reference("Jump-v0", n).schedule, 2) for n in names]
+
+
+def _solve(point: Point, checkpoint_dir: str, posture, scaling, warm_xs) -> dict[str, Any]:
+    """One point's solve: a cold start and a warm start from the best of the switch
+    parameters ``warm_xs`` at this posture, both polished; it checkpoints to
+    ``checkpoint_dir``, so a retried or resumed point continues where it stopped."""
     from optimal.engine import SerialEngine
     from optimal.solver import SolverSettings, StartResult, solve
-    from optimal.switch_times import objective, params_to_schedule, schedule_to_params
+    from optimal.switch_times import objective, params_to_schedule
 
     t0 = time.time()
     settings = SolverSettings(
@@ -143,8 +212,7 @@ def _solve(point: Point, checkpoint_dir: str, posture, scaling, warm_from) -> di
         **point.params.get("solver", {}),
     )
     warm = None
-    for name in warm_from:
-        x = schedule_to_params(load_reference("Jump-v0", name).schedule, 2)
+    for x in warm_xs:
         h = -objective((x, 2, posture, scaling))
         if warm is None or h > warm.jump_height:
             warm = StartResult(-1, [float(v) for v in x], h, 1, 0.0)
