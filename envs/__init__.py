@@ -4,6 +4,8 @@ Importing this package registers:
 
 * ``RodJump-v0``: a rod thrown up by a bounded ground torque (exact optimum in ``optimal.rod``).
 * ``Jump-v0``: the four-segment, eight-muscle jumper of Pandy et al. (1990).
+* ``JumpLand-v0``: Jump-v0's jumper through propulsion, flight and landing (Spägele et al.
+  1999).
 * ``AnkleJump-v0``: the ankle-only jumper of Zajac, Wicke & Levine (1984), torque models A, B
   and C (``model=``; optimum in ``optimal.ankle``).
 
@@ -38,6 +40,12 @@ def register_envs() -> None:
             vector_entry_point="envs.jumper.vector:JumpVectorEnv",
             max_episode_steps=200,
             reward_threshold=0.601,
+        )
+    if "JumpLand-v0" not in registry:
+        register(
+            id="JumpLand-v0",
+            entry_point="envs.jumper.land_env:JumpLandEnv",
+            max_episode_steps=300,
         )
     if "AnkleJump-v0" not in registry:
         register(

@@ -3,7 +3,8 @@
 The table (markdown) is printed and written to ``DIR/NAME/table.md``, the figure to
 ``DIR/NAME/NAME.png``.  Sensitivity: the height and its change at each factor, and the
 elasticity d ln h / d ln p, central between the factors either side of 1 closest to it (0.9
-and 1.1 by default).  Timing: the height change (% of the optimum) per muscle and shift.
+and 1.1 by default).  Depth: the height, contact time and COM per start posture.  Posture:
+``optimal.posture_report``.  Timing: the height change (% of the optimum) per muscle and shift.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from optimal.posture_report import posture_figure, posture_table
 from optimal.study_points import Point
 
 
@@ -239,5 +241,15 @@ def _timing_figure(points: list[Point], records: dict[str, dict], path: Path) ->
     plt.close(fig)
 
 
-TABLES = {"sensitivity": _sensitivity_table, "depth": _depth_table, "timing": _timing_table}
-FIGURES = {"sensitivity": _sensitivity_figure, "depth": _depth_figure, "timing": _timing_figure}
+TABLES = {
+    "sensitivity": _sensitivity_table,
+    "depth": _depth_table,
+    "posture": posture_table,
+    "timing": _timing_table,
+}
+FIGURES = {
+    "sensitivity": _sensitivity_figure,
+    "depth": _depth_figure,
+    "posture": posture_figure,
+    "timing": _timing_figure,
+}

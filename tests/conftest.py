@@ -59,6 +59,9 @@ class EnvCase:
     extra_final_info_keys: frozenset[str] = frozenset()
     #: Whether a pickled or deep-copied env continues bit for bit in rewards and info["grf"]
     #: too (observations must in any case); if not, why (the test is a strict xfail).
+    #: The episode goes on past the apex and lands; its return has a landing term
+    #: (tests/test_jumpland.py checks it instead of the apex-return test).
+    lands: bool = False
     pickle_exact: bool = True
     pickle_exact_reason: str = ""
 
@@ -116,6 +119,26 @@ ENV_CASES: dict[str, EnvCase] = {
         phases=frozenset({"flat", "heel_off", "flight"}),
         extra_info_keys=frozenset({"com", "com_velocity", "muscle_force", "failure"}),
         extra_final_info_keys=frozenset({"jump_height"}),
+    ),
+    "JumpLand-v0": EnvCase(
+        "JumpLand-v0",
+        jump_action=_jumper_jump,  # it jumps, lands and collapses (its muscles stay on)
+        lands=True,
+        random_start={"reset_noise_scale": 2.0},
+        reset_options={"start": "drop", "drop_height": 0.2, "joint_angles_deg": (112, 140, 115)},
+        frame_shape=(480, 400, 3),
+        phases=frozenset({"propulsion", "flight", "landing"}),
+        extra_info_keys=frozenset({"com", "com_velocity", "muscle_force", "failure", "contact"}),
+        extra_final_info_keys=frozenset(
+            {
+                "jump_height",
+                "landed",
+                "touch_down_time",
+                "landing_grf_peak_bw",
+                "time_to_rest",
+                "impacts",
+            }
+        ),
     ),
     "RodJump-v0": EnvCase(
         "RodJump-v0",

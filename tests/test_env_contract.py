@@ -110,6 +110,8 @@ def test_pickle_and_deepcopy_continue_bit_for_bit_in_rewards_and_grf(
 
 
 def test_sparse_and_dense_returns_agree(env_id, env_case, make_env):
+    if env_case.lands:
+        pytest.skip("a landing env's return has a landing term (tests/test_jumpland.py)")
     returns = {}
     for mode in ("dense", "sparse"):
         env = make_env(env_id, reward_mode=mode)
@@ -270,6 +272,6 @@ def test_info_has_the_shared_keys(env_id, env_case, make_env):
     assert final_keys <= set(infos[-1]), final_keys - set(infos[-1])
     assert infos[-1]["apex_height"] == infos[-1]["height_function"]
     assert 0 < infos[-1]["lift_off_time"] <= infos[-1]["time"]
-    # The ground pushes up while standing and not at all at the apex.
-    assert infos[1]["grf"][1] > 0 and infos[-1]["phase"] == "flight"
-    assert np.all(infos[-1]["grf"] == 0.0)
+    assert infos[1]["grf"][1] > 0  # the ground pushes up while standing
+    if not env_case.lands:  # and not at all at the apex
+        assert infos[-1]["phase"] == "flight" and np.all(infos[-1]["grf"] == 0.0)

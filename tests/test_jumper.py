@@ -71,7 +71,7 @@ def _pymunk_joint_gaps(sim: JumperSimulator) -> list[float]:
         (j.a.local_to_world(j.anchor_a) - j.b.local_to_world(j.anchor_b)).length for j in sim.joints
     ]
     if sim.on_ground:
-        t = sim.toe_pin
+        t = sim.ground_constraints[0]
         gaps.append((t.b.local_to_world(t.anchor_b) - t.anchor_a).length)
     return gaps
 

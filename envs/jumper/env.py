@@ -182,6 +182,7 @@ class JumpEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
+    LANDING = False  # the simulator flies on past the apex and lands (JumpLand-v0)
 
     def __init__(
         self,
@@ -212,10 +213,11 @@ class JumpEnv(gym.Env):
         self.render_mode = render_mode
         self.action_space = spaces.Box(0.0, 1.0, (N_MUSCLES,), dtype=np.float32)
         self.observation_space = spaces.Box(_LOW, _HIGH, dtype=np.float32)
-        self.sim = JumperSimulator(self.physics_dt)
+        self.sim = JumperSimulator(self.physics_dt, landing=self.LANDING)
         self.sim.record_log = False  # the env pickles by replaying its own action log
         self._actions: list[np.ndarray] = []
         self._reset_q = None
+        self._start_options: dict[str, Any] = {}
         self._f0 = np.asarray(self.sim.muscles.params.F0_N, dtype=float)
         self.static_excitation = self.sim.static_excitation.copy()
         self._renderer = None
@@ -231,7 +233,7 @@ class JumpEnv(gym.Env):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self._done = True  # until this reset has succeeded
-        opts = check_options(options, {"posture": self.posture, "joint_angles_deg": None})
+        opts = check_options(options, self._reset_defaults())
         if opts["joint_angles_deg"] is not None:
             q = _joint_angles_option(opts["joint_angles_deg"])
             self.start_posture = None  # a custom start: no shipped optimum
@@ -240,11 +242,12 @@ class JumpEnv(gym.Env):
             self.start_posture = opts["posture"]
         if self.reset_noise_scale > 0:
             q = q + np.radians(self.np_random.uniform(-1, 1, 3) * self.reset_noise_scale)
-        self.static_excitation = self.sim.reset(q)
         self._reset_q = q
+        self._start_options = {k: opts[k] for k in opts if k not in ("posture", "joint_angles_deg")}
+        self.static_excitation = self._start_sim()
         self._actions = []
         self._u = self.static_excitation.copy()
-        self._h_start = self._h_prev = self.sim.height_function()
+        self._h_start = self._h_prev = self._height()
         self._steps = 0
         self._done = False
         if self.render_mode == "human":
@@ -252,6 +255,14 @@ class JumpEnv(gym.Env):
         info = self._info()
         info["posture"] = self.start_posture
         return self._obs(), info
+
+    def _reset_defaults(self) -> dict[str, Any]:
+        """The reset options and their defaults."""
+        return {"posture": self.posture, "joint_angles_deg": None}
+
+    def _start_sim(self) -> np.ndarray:
+        """Start the simulator at ``_reset_q`` (and ``_start_options``); its excitations."""
+        return self.sim.reset(self._reset_q)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         u = self._control(action)
@@ -283,7 +294,7 @@ class JumpEnv(gym.Env):
         truncated = (not terminated) and self._steps >= self.max_steps
         if truncated:
             end = "time_limit"
-        h = sim.height_function() if sim.failure is None else self._h_prev
+        h = self._height() if sim.failure is None else self._h_prev
         done = terminated or truncated
         if self.reward_mode == "dense":
             reward = h - self._h_prev
@@ -348,7 +359,7 @@ class JumpEnv(gym.Env):
             "com": s.com.copy(),
             "com_velocity": s.com_velocity.copy(),
             "muscle_force": s.muscles.tendon_force.copy(),
-            "height_function": s.height_function() if s.failure is None else self._h_prev,
+            "height_function": self._height() if s.failure is None else self._h_prev,
             "failure": s.failure,
         }
 
@@ -362,12 +373,16 @@ class JumpEnv(gym.Env):
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self.sim = JumperSimulator(self.physics_dt)
+        self.sim = JumperSimulator(self.physics_dt, landing=self.LANDING)
         self.sim.record_log = False
         if self._reset_q is not None:
-            self.sim.reset(self._reset_q)
+            self._start_sim()
             for u in self._actions:
                 self.sim.run(u, n_steps=self.n_substeps)
+
+    def _height(self) -> float:
+        """H, the height the reward is the rise of (``JumperSimulator.height_function``)."""
+        return self.sim.height_function()
 
     def _episode_end(self) -> str | None:
         """Why the episode ended with the physics of this step, or None."""

@@ -35,6 +35,7 @@ from numba import njit
 from envs.ground.chipmunk import (
     ANGLE,
     OMEGA,
+    VY,
     X,
     Y,
     batch_view,
@@ -95,12 +96,21 @@ def read_momentum(batch, state, model):
 @njit(cache=True)
 def max_joint_gap(state, model, on_ground):
     """Largest anchor separation (m) of the ankle, knee, hip joints and (on the ground) the
-    toe pin, from the body records of ``state``."""
-    return _max_joint_gap(state[0].bodies, model[0].anchors, on_ground)
+    foot's pin, from the body records of ``state``."""
+    s = state[0]
+    return _max_joint_gap(s.bodies, model[0].anchors, on_ground, s.pin_point, s.pin_anchor)
 
 
 @njit(cache=True)
-def _max_joint_gap(rec, anchors, on_ground):
+def foot_point(rec, ax, ay):
+    """World position (x, y) of the point (ax, ay) of the foot's frame (from its COM)."""
+    c = math.cos(rec[0, ANGLE])
+    s = math.sin(rec[0, ANGLE])
+    return rec[0, X] + ax * c - ay * s, rec[0, Y] + ax * s + ay * c
+
+
+@njit(cache=True)
+def _max_joint_gap(rec, anchors, on_ground, pin_point, pin_anchor):
     """``max_joint_gap``; ``anchors`` (7,) as ``MODEL_DTYPE.anchors``."""
     worst = 0.0
     for i in range(3):
@@ -110,9 +120,8 @@ def _max_joint_gap(rec, anchors, on_ground):
         by = rec[i + 1, Y] + anchors[4 + i] * math.sin(rec[i + 1, ANGLE])
         worst = max(worst, math.hypot(ax - bx, ay - by))
     if on_ground:
-        tx = rec[0, X] + anchors[3] * math.cos(rec[0, ANGLE])
-        ty = rec[0, Y] + anchors[3] * math.sin(rec[0, ANGLE])
-        worst = max(worst, math.hypot(tx, ty))
+        px, py = foot_point(rec, pin_anchor[0], pin_anchor[1])
+        worst = max(worst, math.hypot(px - pin_point[0], py - pin_point[1]))
     return worst
 
 
@@ -149,6 +158,16 @@ def _ground_event(s, m):
     """Event of a step on the ground; updates the heel-off time and the highest H."""
     if s.grf[1] < 0.0:
         return Event.LIFT_OFF
+    if s.landed > 0.0:
+        s.landing_grf_peak = max(s.landing_grf_peak, s.grf[1])
+        if s.heel_pinned > 0.0:
+            if foot_point(s.bodies, m.anchors[3], 0.0)[1] <= 0.0:
+                return Event.TOE_DOWN
+        elif s.bodies[0, ANGLE] < m.flat_phi0:
+            s.heel_up = 1.0
+        elif s.heel_up > 0.0:
+            s.heel_up = 0.0
+            return Event.HEEL_DOWN
     if s.heel_off_time < 0.0 and s.bodies[0, ANGLE] < m.flat_phi0:
         s.heel_off_time = s.time
     h = s.com[1] + max(s.com_velocity[1], 0.0) ** 2 / (2.0 * m.gravity)
@@ -157,6 +176,28 @@ def _ground_event(s, m):
     if _collapsed(s.bodies, m):
         return Event.COLLAPSE
     return Event.RAN
+
+
+@njit(cache=True)
+def _flight_event(s, m):
+    """Event of a step in flight: the apex, or with ``m.landing`` a foot point (toe or
+    heel) at or below the ground and moving down."""
+    if m.landing == 0.0:
+        return Event.APEX if s.com_velocity[1] <= 0.0 else Event.RAN
+    rec = s.bodies
+    for ax, ay in ((m.anchors[3], 0.0), (m.heel_anchor[0], m.heel_anchor[1])):
+        # at or below the ground and coming down (at lift-off the toe is there, going up)
+        if foot_point(rec, ax, ay)[1] <= 0.0 and _foot_point_vy(rec, ax, ay) < 0.0:
+            return Event.TOUCH_DOWN
+    return Event.RAN
+
+
+@njit(cache=True)
+def _foot_point_vy(rec, ax, ay):
+    """Vertical velocity of the point (ax, ay) of the foot's frame."""
+    c = math.cos(rec[0, ANGLE])
+    s = math.sin(rec[0, ANGLE])
+    return rec[0, VY] + rec[0, OMEGA] * (ax * c - ay * s)
 
 
 @njit(cache=True)
@@ -173,7 +214,7 @@ def _blow_up(s, m, on_ground, event):
         return Event.NOT_FINITE
     if spin > m.max_angular_velocity:
         return Event.SPIN
-    if _max_joint_gap(rec, m.anchors, on_ground) > m.max_joint_gap:
+    if _max_joint_gap(rec, m.anchors, on_ground, s.pin_point, s.pin_anchor) > m.max_joint_gap:
         return Event.GAP
     return event
 
@@ -202,7 +243,8 @@ def run_kernel(
 
     Arguments: the module docstring's table.  It stops early after a step that ends in an
     event: the ground reaction turned negative (LIFT_OFF: the caller removes the toe pin),
-    the flight apex, a collapse, a failure.  In flight every body is lowered by g dt^2 / 2
+    the flight apex (or, landing, a touch-down), a toe-down on a pinned heel, a collapse, a
+    failure.  In flight every body is lowered by g dt^2 / 2
     per step: pymunk moves the positions with the start-of-step velocity, so its flight rises
     that much above the exact ballistic motion, uniformly, which no joint notices.
     """
@@ -231,7 +273,7 @@ def run_kernel(
             event = _ground_event(s, m)
         else:
             s.grf[0] = s.grf[1] = 0.0
-            event = Event.APEX if s.com_velocity[1] <= 0.0 else Event.RAN
+            event = _flight_event(s, m)
         event = _blow_up(s, m, on_ground, event)
         if samples.shape[0] > 0:
             record_sample(samples, k, state, mstate, mout, u0)

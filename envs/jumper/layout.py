@@ -35,6 +35,8 @@ MODEL_DTYPE = np.dtype(
         ("collapse_hip_height", _F8),  # m
         ("max_angular_velocity", _F8),  # rad/s
         ("max_joint_gap", _F8),  # m
+        ("landing", _F8),  # 1: fly on past the apex to touch-down (JumpLand); 0: stop at the apex
+        ("heel_anchor", _F8, (2,)),  # the heel in the foot's frame, from its COM (m)
     ],
     align=True,
 )
@@ -55,6 +57,12 @@ BODY_STATE_DTYPE = np.dtype(
         ("time", _F8),  # s since reset
         ("heel_off_time", _F8),  # end of the first step with the heel off (s); -1: not yet
         ("max_ground_height", _F8),  # highest H = y + max(v_y, 0)^2 / 2g on the ground (m)
+        ("pin_point", _F8, (2,)),  # where the foot is pinned to the ground (m)
+        ("pin_anchor", _F8, (2,)),  # the pinned foot point in the foot's frame, from its COM
+        ("heel_pinned", _F8),  # 1: the heel is the pinned point (landed heel first)
+        ("landed", _F8),  # 1 from the first touch-down on
+        ("heel_up", _F8),  # landed, on the toe: the heel is off the ground (heel-down to come)
+        ("landing_grf_peak", _F8),  # highest vertical reaction since then (N; no impulses)
     ],
     align=True,
 )
@@ -89,6 +97,9 @@ class Event(IntEnum):
     NOT_FINITE = 5
     SPIN = 6
     GAP = 7
+    TOUCH_DOWN = 8  # landing: a foot point reached the ground in flight (the caller's impact)
+    TOE_DOWN = 9  # landing on the heel: the toe reached the ground (the foot comes flat)
+    HEEL_DOWN = 10  # landed on the toe: the heel reached the ground (the foot comes flat)
 
 
 def failure_reasons(max_angular_velocity: float, max_joint_gap: float) -> dict[Event, str]:

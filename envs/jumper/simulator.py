@@ -39,6 +39,7 @@ from envs.jumper.joint_passive import (
     JointPassiveParameters,
     joint_passive_moments,
 )
+from envs.jumper.landing import heel_anchor, heel_down, lift_into_flight, toe_down, touch_down
 from envs.jumper.layout import (
     BODY_STATE_DTYPE,
     MODEL_DTYPE,
@@ -72,8 +73,9 @@ _NO_SAMPLES = np.zeros(0, dtype=SAMPLE_DTYPE)
 _STATIC_CACHE_SIZE = 64  # postures whose static optimization is kept
 
 
-def model_record(body: BodyParameters, physics_dt: float) -> np.ndarray:
-    """The kernel's constants (``MODEL_DTYPE``, one record) for a body and a physics step."""
+def model_record(body: BodyParameters, physics_dt: float, landing: bool = False) -> np.ndarray:
+    """The kernel's constants (``MODEL_DTYPE``, one record) for a body and a physics step;
+    ``landing``: fly on past the apex to touch-down (``envs.jumper.landing``)."""
     model = np.zeros(1, dtype=MODEL_DTYPE)
     c, ln = np.asarray(body.com_from_distal_m), np.asarray(body.length_m)
     mass = np.asarray(body.mass_kg, dtype=float)
@@ -88,6 +90,8 @@ def model_record(body: BodyParameters, physics_dt: float) -> np.ndarray:
     model["collapse_hip_height"] = COLLAPSE_HIP_HEIGHT_M
     model["max_angular_velocity"] = MAX_ANGULAR_VELOCITY
     model["max_joint_gap"] = MAX_JOINT_GAP_M
+    model["landing"] = 1.0 if landing else 0.0
+    model["heel_anchor"] = heel_anchor(body)
     return model
 
 
@@ -99,6 +103,8 @@ class JumperSimulator(KernelEvents):
         body: segment parameters.
         muscle_params: musculotendon parameters.
         initial_posture: the posture the simulator starts in (``reset`` changes it).
+        landing: fly on past the apex and land (``envs.jumper.landing``); off, a run stops
+            at the apex (Jump-v0).
     """
 
     FAILURES = _FAILURES
@@ -111,6 +117,7 @@ class JumperSimulator(KernelEvents):
         muscle_params: MuscleParameters = PANDY_MUSCLES,
         initial_posture: str | Sequence[float] = "squat",
         joint_passive: JointPassiveParameters = ANDERSON_1999,
+        landing: bool = False,
     ) -> None:
         if not (math.isfinite(physics_dt) and physics_dt > 0):
             raise ValueError(f"physics_dt must be positive, got {physics_dt!r}")
@@ -120,7 +127,8 @@ class JumperSimulator(KernelEvents):
         self.muscles = MuscleSet(muscle_params)
         self.joint_passive = joint_passive
         self._passive = joint_passive.record()
-        self._model = model_record(body, self.physics_dt)
+        self.landing = bool(landing)
+        self._model = model_record(body, self.physics_dt, self.landing)
         self.mass = self._model["mass"][0]
         self.total_mass = float(self._model["total_mass"][0])
         self.standing_com_height = standing_com_height(body)
@@ -165,13 +173,27 @@ class JumperSimulator(KernelEvents):
                 f"posture {np.degrees(q).round(1).tolist()} puts the COM at x = {com[0]:.3f} m, "
                 f"outside the foot [{heel_x:.3f}, 0]: it cannot stand still"
             )
-        so = self._static_optimization(q, phi)
+        return self._start(q, phi, self._static_optimization(q, phi), prime=True)
+
+    def _start(self, q: np.ndarray, phi: np.ndarray, so, prime: bool) -> np.ndarray:
+        """Pose the chain at rest at ``q`` with its muscles holding the forces of ``so``."""
+        bp = self.body_params
         self.muscles.init_isometric(q, so.activations)
         self.static = so
         self.static_excitation = np.asarray(so.excitations, dtype=float).copy()
-        self.joints, self.toe_pin, self.heel_stop = pose(self.space, self.bodies, phi, bp)
-        self._prime_solver(q)
+        self.joints, toe, heel = pose(self.space, self.bodies, phi, bp)
+        self.ground_constraints = [toe, heel]  # the toe pin and heel stop (landing's too)
+        if prime:
+            self._prime_solver(q)
         s = self._state[0]
+        s["pin_point"] = (0.0, 0.0)
+        s["pin_anchor"] = (-bp.com_from_distal_m[0], 0.0)  # the toe
+        s["heel_pinned"] = 0.0
+        s["landed"] = s["landing_grf_peak"] = s["heel_up"] = 0.0
+        self.touch_down_time: float | None = None  # the first landing's (end of its step)
+        self.impacts: list[dict] = []  # every landing impact (envs.jumper.landing)
+        self.drop_height: float | None = None  # set by reset_drop
+        self.flights: list[tuple[float, float]] = []  # (lift-off time, apex) of each flight
         s["time"] = 0.0
         s["heel_off_time"] = -1.0
         s["grf_prev"] = 0.0
@@ -232,6 +254,8 @@ class JumperSimulator(KernelEvents):
             "muscle_params": self.muscles.params,
             "joint_passive": self.joint_passive,
             "initial_joint_angles": self.initial_joint_angles,
+            "landing": self.landing,
+            "drop_height": self.drop_height,
             "log": list(self._log),
         }
 
@@ -241,10 +265,49 @@ class JumperSimulator(KernelEvents):
             state["body_params"],
             state["muscle_params"],
             joint_passive=state["joint_passive"],
+            landing=state.get("landing", False),
         )
-        self.reset(state["initial_joint_angles"])
+        if state.get("drop_height") is None:
+            self.reset(state["initial_joint_angles"])
+        else:
+            self.reset_drop(state["initial_joint_angles"], state["drop_height"])
         for u0, u1, ts, n_steps in state["log"]:
             self.run(u0, u1, ts, n_steps)
+
+    def reset_drop(self, joint_angles_rad: np.ndarray, height_m: float) -> np.ndarray:
+        """Start at rest in the air at ``joint_angles_rad``, the foot flat and ``height_m``
+        above the ground, its muscles at the excitations that hold the posture in the air
+        (no net joint moment: a static optimization against the passive moments alone, so
+        the chain falls rigidly until touch-down).  Needs ``landing``; returns them."""
+        if not self.landing:
+            raise ValueError("a drop start needs a landing simulator (landing=True)")
+        q = posture_angles(np.degrees(joint_angles_rad))  # checks the angles
+        phi = segment_directions(q[0], q[1], q[2], self.body_params.foot_flat_phi0_rad)
+        held = -joint_passive_moments(q, None, self.joint_passive)
+        try:
+            so = static_optimization(q, held, self.muscles.params)
+        except ValueError as exc:
+            raise ValueError(
+                f"the drop posture {np.degrees(q).round(1).tolist()} cannot be held in the air "
+                f"(the muscles cannot cancel its passive joint moments): {exc}"
+            ) from None
+        self._start(q, phi, so, prime=False)
+        lift_into_flight(self, height_m)
+        self.drop_height = float(height_m)
+        return self.static_excitation.copy()
+
+    def after_kernel(self, event: int) -> bool:
+        """As ``KernelEvents.after_kernel``, and a touch-down or toe-down lands the foot."""
+        if event == Event.TOUCH_DOWN:
+            touch_down(self)
+            return True
+        if event == Event.TOE_DOWN:
+            toe_down(self)
+            return True
+        if event == Event.HEEL_DOWN:
+            heel_down(self)
+            return True
+        return super().after_kernel(event)
 
     # ------------------------------------------------------------ state
     @property
@@ -257,6 +320,12 @@ class JumperSimulator(KernelEvents):
         """End of the first physics step with the heel off the ground (s), or None."""
         t = self._state["heel_off_time"][0]
         return None if t < 0.0 else float(t)
+
+    @property
+    def landing_grf_peak(self) -> float:
+        """Highest vertical ground reaction (N) over the physics steps since the first
+        touch-down, the impacts' impulses apart (they are in ``impacts``); 0 before it."""
+        return float(self._state["landing_grf_peak"][0])
 
     @property
     def max_ground_height(self) -> float:
@@ -424,11 +493,15 @@ class JumperSimulator(KernelEvents):
         t_end = self.time
         r = pin_release(self.grf, self._state["grf_prev"][0], self.physics_dt, self.total_mass)
         give_back(r, self.bodies, self._chip["bodies"][0])
-        self.space.remove(self.toe_pin, self.heel_stop)
+        self.space.remove(*self.ground_constraints)
+        self.ground_constraints = []
+        self._state["heel_pinned"] = 0.0
         self.on_ground = False
-        self.lift_off_time = t_end - r.tau
-        self.lift_off_step_end = t_end
+        if self.lift_off_time is None:  # the jump's; a landing's bounces come after
+            self.lift_off_time = t_end - r.tau
+            self.lift_off_step_end = t_end
         self._read_state()
         self.grf[:] = 0.0
         self.flight_height = None
         self.flight_height = self.height_function()
+        self.flights.append((t_end - r.tau, self.flight_height))
