@@ -11,17 +11,18 @@ import pytest
 from envs.constants import GRAVITY
 from envs.ground.impact import inelastic_impact
 from envs.jumper import landing
-from envs.jumper.body import PANDY_BODY, joint_angles
+from envs.jumper.body import PANDY_BODY
 from envs.jumper.landing import heel_anchor
 from envs.jumper.posture import posture_angles
 from envs.jumper.simulator import JumperSimulator
+from optimal.chain_ode import M_SEG, com_jacobians, positions
 from optimal.depth import balanced_posture
-from tests.chain_model import M_SEG, Torques, com_jacobians, positions, run
+from optimal.drops import DROP_KNEE_FLEXION_DEG, against_model, drop
 
 B = PANDY_BODY
 TOE = (-B.com_from_distal_m[0], 0.0)
 JOINTS = landing._chain_joints(B)
-DROP_POSTURE = np.radians(balanced_posture(40.0))  # knee 40 deg: held in the air
+DROP_POSTURE = np.radians(balanced_posture(DROP_KNEE_FLEXION_DEG))
 
 
 def _body_velocities(q, qd):
@@ -69,58 +70,56 @@ def test_an_impact_keeps_what_impulse_theory_keeps(point, seed):
         np.testing.assert_allclose(vi[0], vi[1], atol=1e-12)
 
 
+def test_the_independent_model_is_lagranges_equations():
+    """Its mass matrix gives the kinetic energy of its COM kinematics, and its forces are
+    -dM/dt q' + dT/dq - dV/dq (finite differences of the Lagrangian)."""
+    from optimal.chain_ode import I_SEG, forces, mass_matrix
+
+    rng = np.random.default_rng(3)
+    q, qd, eps = rng.normal(size=6), rng.normal(size=6), 1e-5
+    v = (positions(q + eps * qd) - positions(q - eps * qd)) / (2 * eps)
+    kinetic = 0.5 * float(np.sum(M_SEG[:, None] * v**2) + I_SEG @ qd[2:] ** 2)
+    assert 0.5 * qd @ mass_matrix(q) @ qd == pytest.approx(kinetic, rel=1e-8)
+
+    def diff(f, x, k):
+        e = eps * np.eye(6)[k]
+        return (f(x + e) - f(x - e)) / (2 * eps)
+
+    def t_of(x):
+        return 0.5 * qd @ mass_matrix(x) @ qd
+
+    def v_of(x):
+        return GRAVITY * float(M_SEG @ positions(x)[:, 1])
+
+    m_dot = (mass_matrix(q + eps * qd) - mass_matrix(q - eps * qd)) / (2 * eps)
+    expected = -m_dot @ qd + [diff(t_of, q, k) - diff(v_of, q, k) for k in range(6)]
+    np.testing.assert_allclose(forces(q, qd, np.zeros(4)), expected, atol=1e-6)
+
+
 def _perp(angle, a):
     c, s = math.cos(angle), math.sin(angle)
     return np.array([-(s * a[0] + c * a[1]), c * a[0] - s * a[1]])
-
-
-def _drop(height, dt=1e-3, stance_s=0.2):
-    """A drop from rest, muscles holding the posture: in the air (no net joint moment), then
-    on the ground from touch-down (the standing static excitations)."""
-    sim = JumperSimulator(dt, landing=True)
-    standing = sim.reset(DROP_POSTURE)
-    air = sim.reset_drop(DROP_POSTURE, height)
-    rec = sim.body_records
-    toe = rec[0, 1:3] + np.array(TOE[0]) * np.array([math.cos(rec[0, 0]), math.sin(rec[0, 0])])
-    q0 = np.r_[toe, sim.phi]
-    times, phis, coms, torques = [0.0], [sim.phi.copy()], [sim.com.copy()], []
-    while sim.touch_down_time is None or sim.time < sim.touch_down_time + stance_s - 1e-9:
-        sim.step(air if sim.touch_down_time is None else standing)
-        assert sim.failure is None
-        torques.append(sim._state["torques"][0].copy())
-        times.append(sim.time)
-        phis.append(sim.phi.copy())
-        coms.append(sim.com.copy())
-    return sim, q0, np.array(times), np.array(phis), np.array(coms), np.array(torques)
-
-
-def _against_model(height, dt):
-    sim, q0, times, phis, coms, torques = _drop(height, dt)
-    mt, my, log = run(q0, np.zeros(6), Torques(times[:-1], torques), times[-1], times)
-    assert len(mt) == len(times)
-    joint_err = np.degrees(
-        np.abs([joint_angles(p) - joint_angles(y[2:6]) for p, y in zip(phis, my, strict=True)])
-    ).max()
-    com_model = np.array([M_SEG @ positions(y[:6]) / M_SEG.sum() for y in my])
-    return sim, log, joint_err, np.abs(coms - com_model).max()
 
 
 @pytest.mark.parametrize("height", [0.1, 0.3, 0.5])
 def test_a_drop_lands_as_an_independent_reduced_coordinate_model(height):
     """Through the flight, the flat-foot impact and 0.2 s of stance, pymunk's landing follows
     Lagrange's equations integrated by scipy (tests/chain_model.py) under the same torques."""
-    sim, log, joint_err, com_err = _against_model(height, 1e-3)
-    t_touch, name, impulse, _ = log[0]
-    assert name == "touch" and t_touch == pytest.approx(math.sqrt(2 * height / GRAVITY), abs=1e-6)
-    assert 0.0 <= sim.touch_down_time - t_touch < sim.physics_dt  # the step it falls in
-    assert sim.impacts[0]["point"] == "flat"
-    np.testing.assert_allclose(sim.impacts[0]["impulse"], impulse[:2], rtol=1e-3)
-    assert joint_err < 2.0 and com_err < 4e-3  # 1 ms: first-order pymunk (next test)
+    d = drop(height)
+    m = against_model(d)
+    t_touch = m["model_touch_down"]
+    assert m["events"][0][1] == "touch"
+    assert t_touch == pytest.approx(math.sqrt(2 * height / GRAVITY), abs=1e-6)
+    assert 0.0 <= d.sim.touch_down_time - t_touch < d.sim.physics_dt  # the step it falls in
+    assert d.sim.impacts[0]["point"] == "flat"
+    np.testing.assert_allclose(d.sim.impacts[0]["impulse"], m["model_impulse"], rtol=1e-3)
+    # 1 ms: pymunk's first-order steps (the next test refines them)
+    assert m["joint_error_deg"] < 2.0 and m["com_error_m"] < 4e-3
 
 
 @pytest.mark.slow
 def test_the_drop_converges_to_the_independent_model_as_the_step_shrinks():
-    errors = [_against_model(0.5, dt)[2] for dt in (1e-3, 2.5e-4)]
+    errors = [against_model(drop(0.5, dt))["joint_error_deg"] for dt in (1e-3, 2.5e-4)]
     assert errors[1] < 0.5 * errors[0]
 
 

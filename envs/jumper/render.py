@@ -1,7 +1,8 @@
 """pygame drawing of the jumper (imported only when rendering is requested).
 
-Stick figure, muscles coloured by activation (blue 0 -> red 1), the ground reaction as an
-arrow at the toe and the centre of mass as a disc.  The muscle lines are schematic: each runs
+Stick figure, muscles coloured by activation (blue 0 -> red 1), the ground contact as a dot
+with the ground reaction as an arrow from it (at the toe, or at the heel of a heel landing),
+and the centre of mass as a disc.  The muscle lines are schematic: each runs
 between two points offset from the segments it spans (front/back of the limb).
 """
 
@@ -71,10 +72,12 @@ class JumperRenderer(PygameCanvas):
         for p in pts[1:4]:
             pg.draw.circle(surf, (30, 30, 30), self._px(p), 5)
         pg.draw.circle(surf, (20, 150, 60), self._px(sim.com), 7)
-        if sim.on_ground:
+        if sim.on_ground:  # the contact (the toe, or a landed heel) and the reaction there
             weight = sim.total_mass * GRAVITY
-            tip = pts[0] + sim.grf / weight * 0.25  # 0.25 m per body weight
-            pg.draw.line(surf, (230, 120, 20), self._px(pts[0]), self._px(tip), 3)
+            contact = np.asarray(sim._state["pin_point"][0])
+            tip = contact + sim.grf / weight * 0.25  # 0.25 m per body weight
+            pg.draw.circle(surf, (230, 120, 20), self._px(contact), 5)
+            pg.draw.line(surf, (230, 120, 20), self._px(contact), self._px(tip), 3)
         text = f"t {sim.time:5.3f} s  {sim.phase}  H {sim.height_function():.3f} m"
         surf.blit(self.font.render(text, True, (0, 0, 0)), (8, 8))
         return self.present()

@@ -1,4 +1,4 @@
-"""An independent model of the jumper's skeleton through flight, impact and stance.
+"""An independent model of the jumper's skeleton through flight, impact and stance (drop tests).
 
 Reduced (generalized) coordinates q = (x_toe, y_toe, phi0..phi3), Lagrange's equations from
 the segment COM Jacobians, ground contacts as constraint rows with multipliers, impacts by
