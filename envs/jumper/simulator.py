@@ -24,14 +24,11 @@ import numpy as np
 from envs.constants import GRAVITY
 from envs.ground import chipmunk
 from envs.ground.batch import adopt
-from envs.ground.chipmunk import ANGLE, OMEGA
 from envs.ground.lift_off import KernelEvents, give_back, pin_release
 from envs.jumper import kernel
 from envs.jumper.body import (
     PANDY_BODY,
     BodyParameters,
-    joint_angles,
-    joint_velocities,
     segment_directions,
 )
 from envs.jumper.joint_passive import (
@@ -55,6 +52,7 @@ from envs.jumper.posture import (
     standing_com_height,
     static_joint_moments,
 )
+from envs.jumper.sim_views import StateViews
 from envs.jumper.space import build_space, pose
 from envs.jumper.static import static_optimization
 
@@ -95,7 +93,7 @@ def model_record(body: BodyParameters, physics_dt: float, landing: bool = False)
     return model
 
 
-class JumperSimulator(KernelEvents):
+class JumperSimulator(KernelEvents, StateViews):
     """The jumper in pymunk, advanced in fixed physics steps.
 
     Args:
@@ -310,87 +308,12 @@ class JumperSimulator(KernelEvents):
         return super().after_kernel(event)
 
     # ------------------------------------------------------------ state
-    @property
-    def time(self) -> float:
-        """Simulated time (s) since reset."""
-        return float(self._state["time"][0])
-
-    @property
-    def heel_off_time(self) -> float | None:
-        """End of the first physics step with the heel off the ground (s), or None."""
-        t = self._state["heel_off_time"][0]
-        return None if t < 0.0 else float(t)
-
-    @property
-    def landing_grf_peak(self) -> float:
-        """Highest vertical ground reaction (N) over the physics steps since the first
-        touch-down, the impacts' impulses apart (they are in ``impacts``); 0 before it."""
-        return float(self._state["landing_grf_peak"][0])
-
-    @property
-    def max_ground_height(self) -> float:
-        """Highest H (height_function) reached while on the ground since reset (m)."""
-        return float(self._state["max_ground_height"][0])
-
     def _read_state(self) -> None:
         """Read all bodies (one Chipmunk call), then COM, COM velocity and the ground
         reaction over the last step from the momentum change (one numba call)."""
         # The static body (anchor of the toe pin) comes last in the batch; the kernel reads
         # the first four rows.
         kernel.read_momentum(self._batch.fill(), self._state, self._model)
-
-    @property
-    def phi(self) -> np.ndarray:
-        """Segment directions (4,) in rad (a view: copy to keep)."""
-        return self.body_records[:, ANGLE]
-
-    @property
-    def phi_dot(self) -> np.ndarray:
-        """Segment angular velocities (4,) in rad/s (a view)."""
-        return self.body_records[:, OMEGA]
-
-    @property
-    def pos(self) -> np.ndarray:
-        """Segment COM positions (4, 2) in m (a view)."""
-        return self.body_records[:, 1:3]
-
-    @property
-    def vel(self) -> np.ndarray:
-        """Segment COM velocities (4, 2) in m/s (a view)."""
-        return self.body_records[:, 3:5]
-
-    @property
-    def joint_angles(self) -> np.ndarray:
-        return joint_angles(self.phi)
-
-    @property
-    def joint_velocities(self) -> np.ndarray:
-        return joint_velocities(self.phi_dot)
-
-    @property
-    def phase(self) -> str:
-        if not self.on_ground:
-            return "flight"
-        return "flat" if self.body_records[0, ANGLE] >= self._model["flat_phi0"][0] else "heel_off"
-
-    def height_function(self) -> float:
-        """H = y_com + max(v_y, 0)^2 / 2g (m): the apex the COM reaches if it flies now."""
-        if self.flight_height is not None:
-            return self.flight_height
-        vy = self.com_velocity[1]
-        return float(self.com[1] + max(vy, 0.0) ** 2 / (2 * GRAVITY))
-
-    def max_joint_gap(self) -> float:
-        """Largest separation (m) of the two anchors of a joint (and of the toe pin on the
-        ground): the check every physics step makes against MAX_JOINT_GAP_M."""
-        return float(kernel.max_joint_gap(self._state, self._model, self.on_ground))
-
-    def collapsed(self) -> bool:
-        """The hip has sunk below COLLAPSE_HIP_HEIGHT_M or the trunk tipped past horizontal."""
-        return bool(kernel.collapsed(self._state, self._model))
-
-    def at_apex(self) -> bool:
-        return (not self.on_ground) and self.com_velocity[1] <= 0.0
 
     # ------------------------------------------------------------ stepping
     def step(
