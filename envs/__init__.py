@@ -45,6 +45,7 @@ def register_envs() -> None:
         register(
             id="JumpLand-v0",
             entry_point="envs.jumper.land_env:JumpLandEnv",
+            vector_entry_point="envs.jumper.vector:JumpLandVectorEnv",
             max_episode_steps=300,
         )
     if "AnkleJump-v0" not in registry:

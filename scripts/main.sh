@@ -32,6 +32,8 @@ python -m optimal.ankle --replay
 python -m optimal.study timing --out runs/main_job_studies --no-progress
 python -m optimal.study sensitivity --report
 python -m optimal.study depth --report
+python -m optimal.study posture --report
+python -m optimal.drops --figure runs/main_job_studies/landing-drops.png
 for d in agents/pretrained/*-*/; do
   [ -d "$d" ] || continue
   case "$d" in

@@ -41,6 +41,7 @@ from envs.ground.contact import (
     toe_pin,
 )
 from envs.ground.lift_off import KernelEvents, give_back, pin_release
+from envs.ground.views import FootedViews
 
 # Chosen by the convergence study (scripts/ankle_convergence.py, docs/ankle-jump.md): at
 # 0.25 ms the three-phase optimum's height is within 0.1 % of the reduced-coordinate ODE's
@@ -73,7 +74,7 @@ def body_poses(theta1: float, theta2: float, b: AnkleBody) -> np.ndarray:
     return np.array([[*foot, math.pi - theta1], [*body, theta2]])
 
 
-class AnkleSimulator(KernelEvents):
+class AnkleSimulator(KernelEvents, FootedViews):
     """The two-segment jumper in pymunk, advanced in fixed physics steps.
 
     Args:
@@ -218,10 +219,6 @@ class AnkleSimulator(KernelEvents):
 
     # ------------------------------------------------------------ state
     @property
-    def time(self) -> float:
-        return float(self._state["time"][0])
-
-    @property
     def theta1(self) -> float:
         """Foot angle (rad): the toe -> ankle line above the horizontal."""
         return math.pi - float(self.body_records[0, ANGLE])
@@ -245,21 +242,6 @@ class AnkleSimulator(KernelEvents):
     def actuator_state(self) -> float:
         """The torque model's state: activation (A), torque N m (B), tendon stretch m (C)."""
         return float(self._state["actuator"][0])
-
-    @property
-    def heel_off_time(self) -> float | None:
-        t = self._state["heel_off_time"][0]
-        return None if t < 0.0 else float(t)
-
-    @property
-    def max_ground_height(self) -> float:
-        return float(self._state["max_ground_height"][0])
-
-    @property
-    def phase(self) -> str:
-        if not self.on_ground:
-            return "flight"
-        return "flat" if self.body_records[0, ANGLE] >= self._model["flat_phi0"][0] else "heel_off"
 
     def height_function(self) -> float:
         """H = y_com + max(v_y, 0)^2 / 2g (m): the apex the COM reaches if it flies now."""

@@ -94,8 +94,8 @@ class JumpLandEnv(JumpEnv):
     def __init__(
         self,
         *args: Any,
-        impact_penalty: float = 0.01,
-        grf_threshold_bw: float = 4.0,
+        impact_penalty: float = 0.01,  # our choice: 1 cm of height per body weight over ...
+        grf_threshold_bw: float = 4.0,  # ... 4 BW (the issue leaves both open; documented kwargs)
         time_limit: float = TIME_LIMIT_S,
         **kwargs: Any,
     ) -> None:

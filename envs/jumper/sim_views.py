@@ -7,34 +7,19 @@ import numpy as np
 
 from envs.constants import GRAVITY
 from envs.ground.chipmunk import ANGLE, OMEGA
+from envs.ground.views import FootedViews
 from envs.jumper import kernel
 from envs.jumper.body import joint_angles, joint_velocities
 
 
-class StateViews:
+class StateViews(FootedViews):
     """Read-only views of the simulator's state record (``_state``, ``body_records``)."""
-
-    @property
-    def time(self) -> float:
-        """Simulated time (s) since reset."""
-        return float(self._state["time"][0])
-
-    @property
-    def heel_off_time(self) -> float | None:
-        """End of the first physics step with the heel off the ground (s), or None."""
-        t = self._state["heel_off_time"][0]
-        return None if t < 0.0 else float(t)
 
     @property
     def landing_grf_peak(self) -> float:
         """Highest vertical ground reaction (N) over the physics steps since the first
         touch-down, the impacts' impulses apart (they are in ``impacts``); 0 before it."""
         return float(self._state["landing_grf_peak"][0])
-
-    @property
-    def max_ground_height(self) -> float:
-        """Highest H (height_function) reached while on the ground since reset (m)."""
-        return float(self._state["max_ground_height"][0])
 
     @property
     def phi(self) -> np.ndarray:
@@ -63,12 +48,6 @@ class StateViews:
     @property
     def joint_velocities(self) -> np.ndarray:
         return joint_velocities(self.phi_dot)
-
-    @property
-    def phase(self) -> str:
-        if not self.on_ground:
-            return "flight"
-        return "flat" if self.body_records[0, ANGLE] >= self._model["flat_phi0"][0] else "heel_off"
 
     def height_function(self) -> float:
         """H = y_com + max(v_y, 0)^2 / 2g (m): the apex the COM reaches if it flies now."""

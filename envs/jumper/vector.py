@@ -1,4 +1,5 @@
-"""``Jump-v0`` as a native vector env: N jumpers whose physics steps run in one compiled call.
+"""``Jump-v0`` and ``JumpLand-v0`` as native vector envs: N jumpers whose physics steps run in
+one compiled call.
 
     envs = gymnasium.make_vec("Jump-v0", num_envs=16, vectorization_mode="vector_entry_point")
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 from envs._vector import BatchedVectorEnv
 from envs.jumper.batch import JumperBatch
 from envs.jumper.env import JumpEnv
+from envs.jumper.land_env import JumpLandEnv
 from envs.jumper.muscle_params import N_MUSCLES
 
 
@@ -22,4 +24,10 @@ class JumpVectorEnv(BatchedVectorEnv):
     control_shape = (N_MUSCLES,)  # the excitations
 
 
-__all__ = ["JumpVectorEnv"]
+class JumpLandVectorEnv(JumpVectorEnv):
+    """N ``JumpLand-v0`` jumpers (keywords as :class:`JumpLandEnv`'s, the same for all)."""
+
+    env_class = JumpLandEnv
+
+
+__all__ = ["JumpLandVectorEnv", "JumpVectorEnv"]
