@@ -18,11 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from envs.jumper.body import joint_angles
+from envs.jumper.landing import DROP_POSTURE_DEG
 from envs.jumper.simulator import JumperSimulator
 from optimal.chain_ode import M_SEG, Torques, positions, run
-from optimal.depth import balanced_posture
 
-DROP_KNEE_FLEXION_DEG = 40.0  # a posture the muscles hold in the air and standing
 HEIGHTS_M = (0.1, 0.2, 0.3, 0.4, 0.5)
 STANCE_S = 0.2  # the issue's: through the impact and the first 0.2 s of stance
 
@@ -43,7 +42,7 @@ class Drop:
 
 def drop(height: float, physics_dt: float = 1e-3, stance_s: float = STANCE_S) -> Drop:
     """A pymunk drop from ``height`` (m) to ``stance_s`` after touch-down."""
-    angles = np.radians(balanced_posture(DROP_KNEE_FLEXION_DEG))
+    angles = np.radians(DROP_POSTURE_DEG)
     sim = JumperSimulator(physics_dt, landing=True)
     standing = sim.reset(angles)
     air = sim.reset_drop(angles, height)

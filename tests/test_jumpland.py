@@ -78,6 +78,16 @@ def test_coming_to_rest_ends_the_episode_and_keeps_the_height(monkeypatch):
     assert sum(rewards) == 0.0 and last["impacts"][0]["point"] == "flat"
 
 
+def test_a_drop_without_a_posture_starts_from_the_drop_posture():
+    from envs.jumper.landing import DROP_POSTURE_DEG
+
+    _, info = gym.make("JumpLand-v0").reset(options={"start": "drop"})
+    assert info["phase"] == "flight"
+    explicit = gym.make("JumpLand-v0")
+    _, same = explicit.reset(options={"start": "drop", "joint_angles_deg": DROP_POSTURE_DEG})
+    np.testing.assert_array_equal(info["com"], same["com"])
+
+
 def test_a_drop_starts_at_rest_in_the_air_at_its_height():
     env = gym.make("JumpLand-v0")
     _, info = env.reset(options=DROP)
@@ -104,3 +114,18 @@ def test_a_drop_starts_at_rest_in_the_air_at_its_height():
 def test_bad_landing_input_is_a_clear_error(make, match):
     with pytest.raises(ValueError, match=match):
         make()
+
+
+def test_the_multiphase_problem_flies_the_shipped_propulsion_and_scores_a_fall_below_rest():
+    from optimal.landing import N_PARAMS, episode, nodes
+    from optimal.reference import load_reference
+
+    x = np.full(N_PARAMS, 0.2)
+    first, again = episode(x), episode(x)
+    assert first == again  # deterministic
+    ref = load_reference("Jump-v0", "squat")
+    assert first["jump_height"] == pytest.approx(ref.jump_height, rel=2e-3)  # 5 ms steps held
+    assert first["touch_down_time"] is not None and first["end"] != "rest"
+    assert -1.0 <= first["score"] - first["return"] < -0.5  # below any landing at rest
+    with pytest.raises(ValueError, match="expected 512 parameters, got 3"):
+        nodes([0.1, 0.2, 0.3])

@@ -17,12 +17,16 @@ from envs.jumper.posture import posture_angles
 from envs.jumper.simulator import JumperSimulator
 from optimal.chain_ode import M_SEG, com_jacobians, positions
 from optimal.depth import balanced_posture
-from optimal.drops import DROP_KNEE_FLEXION_DEG, against_model, drop
+from optimal.drops import against_model, drop
 
 B = PANDY_BODY
 TOE = (-B.com_from_distal_m[0], 0.0)
 JOINTS = landing._chain_joints(B)
-DROP_POSTURE = np.radians(balanced_posture(DROP_KNEE_FLEXION_DEG))
+DROP_POSTURE = np.radians(landing.DROP_POSTURE_DEG)
+
+
+def test_the_drop_posture_is_the_depth_familys_at_40_deg():
+    np.testing.assert_allclose(landing.DROP_POSTURE_DEG, balanced_posture(40.0), atol=1e-6)
 
 
 def _body_velocities(q, qd):

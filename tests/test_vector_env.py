@@ -112,11 +112,14 @@ def test_native_vector_env_matches_sync_vector_env(env_id: str, mode: AutoresetM
         info = results[0][4]
         info = info.get("final_info", info) if mode == AutoresetMode.SAME_STEP else info
         reasons |= {info["end"][i] for i in np.flatnonzero(done)}
+        if _case(env_id).lands:  # a landing env's episodes go on: did one land?
+            reasons |= {"landed" for i in np.flatnonzero(done) if info["touch_down_time"][i]}
         if mode == AutoresetMode.DISABLED and done.any():
             results = [env.reset(options={"reset_mask": done}) for env in (native, sync)]
             assert _same(*results), f"step {k}: the masked reset differs"
     assert (ends >= 2).all(), f"each sub-env should finish at least two episodes, got {ends}"
-    assert "apex" in reasons, f"no sub-env jumped (episode ends: {reasons})"
+    jumped = "landed" if _case(env_id).lands else "apex"
+    assert jumped in reasons, f"no sub-env jumped (episode ends: {reasons})"
     native.close()
     sync.close()
 

@@ -11,6 +11,7 @@ from envs._common import check_positive
 from envs.constants import GRAVITY
 from envs.jumper.env import JumpEnv
 from envs.jumper.joint_passive import joint_passive_moments
+from envs.jumper.landing import DROP_POSTURE_DEG
 from envs.jumper.moment_angle import FIG4_NORMALIZERS_NM
 
 TIME_LIMIT_S = 3.0  # the optimum's push (0.67 s) and flight (0.55 s), a landing and 0.2 s still
@@ -54,8 +55,9 @@ class JumpLandEnv(JumpEnv):
 
     Jump-v0's static squat (``reset(options={"posture": ..., "joint_angles_deg": ...})``),
     or with ``options={"start": "drop", "drop_height": h}`` at rest in the air, the foot flat
-    ``h`` m above the ground, the muscles at the excitations that hold the posture in the air
-    (``JumperSimulator.reset_drop``): landing alone.
+    ``h`` m above the ground (default 0.3 m; the posture by default ``DROP_POSTURE_DEG``, the
+    knee flexed 40 deg: the squat cannot be held in the air), the muscles at the excitations
+    that hold the posture in the air (``JumperSimulator.reset_drop``): landing alone.
 
     ## Episode End
 
@@ -104,6 +106,15 @@ class JumpLandEnv(JumpEnv):
         self.impact_penalty = float(impact_penalty)
         self.grf_threshold_bw = check_positive("grf_threshold_bw", grf_threshold_bw)
         super().__init__(*args, time_limit=time_limit, **kwargs)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if (
+            options
+            and options.get("start") == "drop"
+            and not {"posture", "joint_angles_deg"} & set(options)
+        ):
+            options = {**options, "joint_angles_deg": DROP_POSTURE_DEG}
+        return super().reset(seed=seed, options=options)
 
     def _reset_defaults(self) -> dict[str, Any]:
         return {**super()._reset_defaults(), "start": "jump", "drop_height": 0.3}

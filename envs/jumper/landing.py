@@ -29,6 +29,11 @@ from envs.ground.impact import inelastic_impact
 from envs.jumper import kernel
 from envs.jumper.body import BodyParameters
 
+# The default drop start: the knee flexed 40 deg, the ankle dorsiflexed in Domire & Challis's
+# deep-squat ratio, the hip over the mid-foot (optimal.depth.balanced_posture(40)); the muscles
+# can hold it in the air and standing (the squat's passive moments they cannot cancel in the air).
+DROP_POSTURE_DEG = (112.272921, 140.0, 114.6478)
+
 
 def heel_anchor(body: BodyParameters) -> tuple[float, float]:
     """The heel in the foot's frame, from the foot's COM (m): the point of the floor under the
