@@ -13,8 +13,10 @@ The problem of Spägele, Kistner & Gollhofer (1999) on our jumper, phase by phas
 
 The score is JumpLand-v0's return with its default penalty (the height kept only if the
 jumper comes to rest standing).  A failed landing scores below any landing that comes to
-rest: its return (the height forfeited) less 1 m, plus up to 0.5 m for the time it stayed up
-after touch-down, so the search can climb towards standing.  Sep-CMA-ES (``cma``, diagonal
+rest: its return (the height forfeited) less 1 m, plus up to 0.5 m for how high the hip
+stayed over the first ``STAY_UP_S`` after touch-down (0 at the collapse height, 1 standing),
+a continuous measure the search can climb towards standing (the time it stayed up alone
+was flat: CMA-ES stopped on equal scores after 2.5k evaluations).  Sep-CMA-ES (``cma``, diagonal
 covariance: 512 parameters) checkpoints every generation to ``--checkpoint``.
 """
 
@@ -34,7 +36,7 @@ NODE_S = 0.025  # the issue's: nodes of at most 25 ms
 FLIGHT_NODES = 24  # 0.6 s: the shipped optimum flies 0.55 s
 LANDING_NODES = 40  # 1.0 s from touch-down
 N_PARAMS = N_MUSCLES * (FLIGHT_NODES + LANDING_NODES)
-STAY_UP_S = 2.0  # a failed landing's credit for staying up saturates here
+STAY_UP_S = 2.0  # a failed landing's credit for standing is counted over this long
 _ENV: dict = {}
 
 
@@ -68,7 +70,7 @@ def episode(x) -> dict:
     flight, landing = nodes(x)
     per_node = round(NODE_S / CONTROL_DT_S)
     env.reset(seed=0)
-    sim, ret, k, lift, touch = env.sim, 0.0, 0, None, None
+    sim, ret, k, lift, touch, up = env.sim, 0.0, 0, None, None, 0.0
     while True:
         if sim.lift_off_time is None:
             u = ref.held_excitation(k * CONTROL_DT_S, CONTROL_DT_S)
@@ -81,15 +83,25 @@ def episode(x) -> dict:
         _, r, term, trunc, info = env.step(u)
         ret += r
         k += 1
+        if touch is not None and (k - touch) * CONTROL_DT_S <= STAY_UP_S:
+            up += _standing(sim) * CONTROL_DT_S
         if term or trunc:
             break
-    td = info["touch_down_time"]
-    stay = 0.0 if td is None else min(info["time"] - td, STAY_UP_S)
-    score = ret if info["landed"] else ret - 1.0 + 0.5 * stay / STAY_UP_S
+    score = ret if info["landed"] else ret - 1.0 + 0.5 * up / STAY_UP_S
     return {"score": score, "return": ret, "end": info["end"], "time": info["time"],
-            "touch_down_time": td, "time_to_rest": info["time_to_rest"],
+            "touch_down_time": info["touch_down_time"], "time_to_rest": info["time_to_rest"],
             "landing_grf_peak_bw": info["landing_grf_peak_bw"],
             "jump_height": info["jump_height"]}  # fmt: skip
+
+
+def _standing(sim) -> float:
+    """How far up the hip is, 0 at the collapse height to 1 standing upright."""
+    from envs.jumper.simulator import COLLAPSE_HIP_HEIGHT_M
+
+    rec, bp = sim.body_records, sim.body_params
+    hip = rec[3, 2] - bp.com_from_distal_m[3] * np.sin(rec[3, 0])
+    top = sum(bp.length_m[:3]) - bp.length_m[0] * (1 - np.sin(bp.foot_flat_theta1_rad))
+    return float(np.clip((hip - COLLAPSE_HIP_HEIGHT_M) / (top - COLLAPSE_HIP_HEIGHT_M), 0, 1))
 
 
 def objective(x) -> float:
@@ -107,7 +119,8 @@ def solve(checkpoint: Path, evals: int, workers: int, seed: int = 0, log=print) 
         with open(checkpoint, "rb") as fh:
             state = pickle.load(fh)
     else:
-        opts = {"bounds": [0.0, 1.0], "seed": seed + 1, "CMA_diagonal": True, "verbose": -9}
+        opts = {"bounds": [0.0, 1.0], "seed": seed + 1, "CMA_diagonal": True, "verbose": -9,
+                "tolflatfitness": 50}  # fmt: skip
         state = {"es": cma.CMAEvolutionStrategy(np.full(N_PARAMS, 0.2), 0.2, opts), "evals": 0}
     es = state["es"]
     t0 = time.time()
