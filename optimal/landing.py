@@ -1,6 +1,7 @@
 """The multiphase optimum of JumpLand-v0: the shipped propulsion, then flight and landing nodes.
 
     python -m optimal.landing --evals 20000 [--workers 2] [--resume]
+    python -m optimal.landing --constant 0.1 0.5 1.0   # co-contraction held from lift-off
 
 The problem of Spägele, Kistner & Gollhofer (1999) on our jumper, phase by phase:
 
@@ -147,7 +148,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--checkpoint", type=Path, default=Path("runs/landing/cma.ckpt"))
     ap.add_argument("--resume", action="store_true", help="continue the checkpoint")
+    ap.add_argument(
+        "--constant", nargs="+", type=float, help="only score every node at these levels"
+    )
     args = ap.parse_args(argv)
+    if args.constant:
+        for level in args.constant:
+            out = episode(np.full(N_PARAMS, level))
+            print(f"all nodes {level:g}: " + ", ".join(f"{k} {v}" for k, v in out.items()))
+        return 0
     if args.checkpoint.exists() and not args.resume:
         print(f"error: {args.checkpoint} exists; pass --resume to continue it")
         return 2

@@ -136,6 +136,7 @@ def touch_down(sim) -> None:
     on_heel = heel_y < toe_y and not flat
     point = "flat" if flat else ("heel" if on_heel else "toe")
     _impact(sim, heel if on_heel else toe, flat, point)
+    sim._read_state()  # the moved bodies, for the pin's ground point
     _pin(sim, heel if on_heel else toe, on_heel)
     sim._state["heel_up"] = 1.0 if point == "toe" else 0.0
     sim.on_ground = True
