@@ -17,45 +17,33 @@ from gymnasium.envs.registration import register, registry
 __all__ = ["register_envs"]
 
 
+# id: (env module:class, vector env module:class, max_episode_steps, reward_threshold).
+# max_episode_steps: each env's default time_limit in control steps (3 s and 2 s at 10 ms);
+# with another time_limit or control_dt, pass max_episode_steps=round(time_limit /
+# control_dt), or -1 to leave the truncation to the env (agents.env_factory does).
+# reward_threshold: 95 % of the optimum's return from the default start, to the mm
+# (optimal.rod's exact apex; the shipped squat and model-C references; JumpLand-v0 has no
+# shipped optimum yet); tests/test_env_inputs.py checks.
+ENVS = {
+    "RodJump-v0": ("rod.env:RodJumpEnv", "rod.vector:RodJumpVectorEnv", 300, 1.150),
+    "Jump-v0": ("jumper.env:JumpEnv", "jumper.vector:JumpVectorEnv", 200, 0.601),
+    "JumpLand-v0": ("jumper.land_env:JumpLandEnv", "jumper.vector:JumpLandVectorEnv", 300, None),
+    # the threshold of the default model C
+    "AnkleJump-v0": ("ankle.env:AnkleJumpEnv", "ankle.vector:AnkleJumpVectorEnv", 200, 0.081),
+}
+
+
 def register_envs() -> None:
     """Register the environments with gymnasium (idempotent)."""
-    # max_episode_steps: each env's default time_limit in control steps (3 s and 2 s at 10 ms);
-    # with another time_limit or control_dt, pass max_episode_steps=round(time_limit /
-    # control_dt), or -1 to leave the truncation to the env (agents.env_factory does).
-    # reward_threshold: 95 % of the optimum's return from the default start, to the mm
-    # (optimal.rod's exact apex; the shipped squat and model-C references);
-    # tests/test_env_inputs.py checks.
-    if "RodJump-v0" not in registry:
-        register(
-            id="RodJump-v0",
-            entry_point="envs.rod.env:RodJumpEnv",
-            vector_entry_point="envs.rod.vector:RodJumpVectorEnv",
-            max_episode_steps=300,
-            reward_threshold=1.150,
-        )
-    if "Jump-v0" not in registry:
-        register(
-            id="Jump-v0",
-            entry_point="envs.jumper.env:JumpEnv",
-            vector_entry_point="envs.jumper.vector:JumpVectorEnv",
-            max_episode_steps=200,
-            reward_threshold=0.601,
-        )
-    if "JumpLand-v0" not in registry:
-        register(
-            id="JumpLand-v0",
-            entry_point="envs.jumper.land_env:JumpLandEnv",
-            vector_entry_point="envs.jumper.vector:JumpLandVectorEnv",
-            max_episode_steps=300,
-        )
-    if "AnkleJump-v0" not in registry:
-        register(
-            id="AnkleJump-v0",
-            entry_point="envs.ankle.env:AnkleJumpEnv",
-            vector_entry_point="envs.ankle.vector:AnkleJumpVectorEnv",
-            max_episode_steps=200,
-            reward_threshold=0.081,  # of the default model C
-        )
+    for env_id, (entry, vector, steps, threshold) in ENVS.items():
+        if env_id not in registry:
+            register(
+                id=env_id,
+                entry_point=f"envs.{entry}",
+                vector_entry_point=f"envs.{vector}",
+                max_episode_steps=steps,
+                reward_threshold=threshold,
+            )
 
 
 register_envs()
