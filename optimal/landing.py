@@ -54,6 +54,19 @@ def _env():
     return _ENV["env"]
 
 
+def _propulsion(k: int) -> np.ndarray:
+    """The shipped squat optimum's excitation held over control step ``k`` (computed once per
+    step and kept: every evaluation flies the same propulsion)."""
+    held = _ENV.setdefault("propulsion", [])
+    if "ref" not in _ENV:
+        from optimal.reference import load_reference
+
+        _ENV["ref"] = load_reference("Jump-v0", "squat")
+    while len(held) <= k:
+        held.append(_ENV["ref"].held_excitation(len(held) * CONTROL_DT_S, CONTROL_DT_S))
+    return held[k]
+
+
 def nodes(x) -> tuple[np.ndarray, np.ndarray]:
     """The flight (FLIGHT_NODES, 8) and landing (LANDING_NODES, 8) excitations of ``x``."""
     if np.size(x) != N_PARAMS:
@@ -64,17 +77,14 @@ def nodes(x) -> tuple[np.ndarray, np.ndarray]:
 
 def episode(x) -> dict:
     """One JumpLand-v0 episode under the propulsion and the nodes of ``x``."""
-    from optimal.reference import load_reference
-
     env = _env()
-    ref = load_reference("Jump-v0", "squat")
     flight, landing = nodes(x)
     per_node = round(NODE_S / CONTROL_DT_S)
     env.reset(seed=0)
     sim, ret, k, lift, touch, up = env.sim, 0.0, 0, None, None, 0.0
     while True:
         if sim.lift_off_time is None:
-            u = ref.held_excitation(k * CONTROL_DT_S, CONTROL_DT_S)
+            u = _propulsion(k)
         elif sim.touch_down_time is None:
             lift = k if lift is None else lift
             u = flight[min((k - lift) // per_node, FLIGHT_NODES - 1)]

@@ -30,6 +30,7 @@ POSTURE_BOX = {
 }
 INFEASIBLE = 1.0  # objective of a posture that cannot be held: 1 m worse than no jump
 INTERVALS = 2  # on-intervals per muscle, as the shipped optima
+POWELL_EVALS = 200  # the posture-only Powell of a search and of the posture check
 
 
 def posture_from_unit(u) -> dict[str, float]:
@@ -90,7 +91,7 @@ def search_posture(
     checkpoint: Path,
     scaling: dict[str, float] | None = None,
     cma_evals: int = 8000,
-    powell_evals: int = 200,
+    powell_evals: int = POWELL_EVALS,
     seed: int = 0,
 ) -> dict:
     """The joint search from switch parameters ``x0`` at the posture ``angles0`` (deg).

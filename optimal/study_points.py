@@ -148,6 +148,7 @@ def solve_posture_point(point: Point, checkpoint_dir: str) -> dict[str, Any]:
     depth point, warm-started from the search's switches and the shipped optima."""
     from envs.jumper.posture import POSTURES_DEG
     from optimal.posture_search import (
+        POWELL_EVALS,
         angles_of,
         posture_from_unit,
         posture_powell,
@@ -166,7 +167,7 @@ def solve_posture_point(point: Point, checkpoint_dir: str) -> dict[str, Any]:
     rec = _solve(point, checkpoint_dir, found["angles_deg"], {}, warm)
     z = np.r_[_switch_params(rec["switches"]), unit_from_posture(found["coords"])]
     u, f, check_evals = posture_powell(
-        z, None, point.params.get("search", {}).get("powell_evals", 200)
+        z, None, point.params.get("search", {}).get("powell_evals", POWELL_EVALS)
     )
     return {
         **rec,

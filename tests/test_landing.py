@@ -10,7 +10,7 @@ import pytest
 
 from envs.constants import GRAVITY
 from envs.ground.impact import inelastic_impact
-from envs.jumper import landing
+from envs.jumper import kernel, landing
 from envs.jumper.body import PANDY_BODY
 from envs.jumper.landing import heel_anchor
 from envs.jumper.posture import posture_angles
@@ -20,7 +20,7 @@ from optimal.depth import balanced_posture
 from optimal.drops import against_model, drop
 
 B = PANDY_BODY
-TOE = (-B.com_from_distal_m[0], 0.0)
+TOE = landing.toe_anchor(B)
 JOINTS = landing._chain_joints(B)
 DROP_POSTURE = np.radians(landing.DROP_POSTURE_DEG)
 
@@ -141,18 +141,19 @@ def test_no_landing_adds_energy(knee_flexion, tilt_deg, height, first, monkeypat
     """The step back to the ground and the impact together never raise the energy; a heel
     landing pins the heel and brings the foot flat by a second impact."""
     jumps = []
-    for name in ("touch_down", "toe_down"):
-        real = getattr(landing, name)
+    from envs.jumper import simulator
+
+    for event, real in list(simulator._LANDING_EVENTS.items()):  # touch-, toe- and heel-down
 
         def measured(sim, real=real):
             e0 = _mechanical_energy(sim)
             real(sim)
             jumps.append(_mechanical_energy(sim) - e0)
 
-        monkeypatch.setattr("envs.jumper.simulator." + name, measured)
+        monkeypatch.setitem(simulator._LANDING_EVENTS, event, measured)
     sim = JumperSimulator(landing=True)
     u = sim.reset_drop(np.radians(balanced_posture(knee_flexion)), height)
-    toe = kernel_point(sim, TOE)  # the foot turned about the toe, heel down if tilt > 0
+    toe = kernel.foot_point(sim.body_records, *TOE)  # turned about the toe: heel down if > 0
     landing._move_rigidly(sim.bodies, toe, math.radians(tilt_deg), 0.0)
     sim._read_state()
     while sim.touch_down_time is None or sim.time < sim.touch_down_time + 0.1:
@@ -161,12 +162,6 @@ def test_no_landing_adds_energy(knee_flexion, tilt_deg, height, first, monkeypat
     assert points[0] == first and (first != "heel" or points[1] == "toe-down")
     assert jumps and max(jumps) <= 1e-6 * sim.total_mass * GRAVITY
     assert sim.max_joint_gap() < 1e-4
-
-
-def kernel_point(sim, anchor):
-    from envs.jumper import kernel
-
-    return kernel.foot_point(sim.body_records, *anchor)
 
 
 def test_a_landing_simulator_jumps_as_jump_v0_until_it_lands():

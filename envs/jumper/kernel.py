@@ -185,19 +185,15 @@ def _flight_event(s, m):
     if m.landing == 0.0:
         return Event.APEX if s.com_velocity[1] <= 0.0 else Event.RAN
     rec = s.bodies
+    c = math.cos(rec[0, ANGLE])
+    sn = math.sin(rec[0, ANGLE])
     for ax, ay in ((m.anchors[3], 0.0), (m.heel_anchor[0], m.heel_anchor[1])):
         # at or below the ground and coming down (at lift-off the toe is there, going up)
-        if foot_point(rec, ax, ay)[1] <= 0.0 and _foot_point_vy(rec, ax, ay) < 0.0:
+        y = rec[0, Y] + ax * sn + ay * c
+        vy = rec[0, VY] + rec[0, OMEGA] * (ax * c - ay * sn)
+        if y <= 0.0 and vy < 0.0:
             return Event.TOUCH_DOWN
     return Event.RAN
-
-
-@njit(cache=True)
-def _foot_point_vy(rec, ax, ay):
-    """Vertical velocity of the point (ax, ay) of the foot's frame."""
-    c = math.cos(rec[0, ANGLE])
-    s = math.sin(rec[0, ANGLE])
-    return rec[0, VY] + rec[0, OMEGA] * (ax * c - ay * s)
 
 
 @njit(cache=True)

@@ -35,6 +35,11 @@ from envs.jumper.body import BodyParameters
 DROP_POSTURE_DEG = (112.272921, 140.0, 114.6478)
 
 
+def toe_anchor(body: BodyParameters) -> tuple[float, float]:
+    """The toe in the foot's frame, from the foot's COM (m): the foot's distal end."""
+    return (-body.com_from_distal_m[0], 0.0)
+
+
 def heel_anchor(body: BodyParameters) -> tuple[float, float]:
     """The heel in the foot's frame, from the foot's COM (m): the point of the floor under the
     ankle when the foot is flat (``JumperSimulator.reset`` puts the heel there)."""
@@ -117,8 +122,7 @@ def touch_down(sim) -> None:
     """The foot reached the ground in flight: back to the ground, impact, stance."""
     bp = sim.body_params
     rec = sim.body_records
-    toe = (-bp.com_from_distal_m[0], 0.0)
-    heel = heel_anchor(bp)
+    toe, heel = toe_anchor(bp), heel_anchor(bp)
     toe_x, toe_y = kernel.foot_point(rec, *toe)
     heel_y = kernel.foot_point(rec, *heel)[1]
     flat = toe_y <= 0.0 and heel_y <= 0.0  # both within the step: it came down flat
@@ -146,31 +150,31 @@ def touch_down(sim) -> None:
     _settle(sim)
 
 
-def toe_down(sim) -> None:
-    """Landed on the heel, the toe has now reached the ground: the foot turned flat about
-    the heel, a flat impact, then the toe pin and heel stop."""
+def _come_flat(sim, pivot, point: str) -> None:
+    """The chain turned about the foot point ``pivot`` until the foot lies flat, then the
+    flat impact (toe stopped, foot rotation stopped), recorded as ``point``."""
     bp = sim.body_params
     rec = sim.body_records
-    heel = heel_anchor(bp)
-    hx, hy = kernel.foot_point(rec, *heel)
-    _move_rigidly(sim.bodies, (hx, hy), bp.foot_flat_phi0_rad - rec[0, 0], 0.0)
-    toe = (-bp.com_from_distal_m[0], 0.0)
-    _impact(sim, toe, True, "toe-down")
+    about = kernel.foot_point(rec, *pivot)
+    _move_rigidly(sim.bodies, about, bp.foot_flat_phi0_rad - rec[0, 0], 0.0)
+    _impact(sim, toe_anchor(bp), True, point)
+
+
+def toe_down(sim) -> None:
+    """Landed on the heel, the toe has now reached the ground: the foot comes flat about
+    the heel, then the toe pin and heel stop."""
+    _come_flat(sim, heel_anchor(sim.body_params), "toe-down")
     sim._read_state()
-    _pin(sim, toe, False)
+    _pin(sim, toe_anchor(sim.body_params), False)
     _settle(sim)
 
 
 def heel_down(sim) -> None:
-    """Standing on the toe after a landing, the heel has reached the ground: the chain turned
-    about the toe until the foot is flat, then a flat impact (the heel stop then holds it;
-    left to pymunk's stop, a stiff-legged heel strike came back up at 1 m/s, its joint errors
-    corrected within a step)."""
-    bp = sim.body_params
-    toe = (-bp.com_from_distal_m[0], 0.0)
-    rec = sim.body_records
-    _move_rigidly(sim.bodies, kernel.foot_point(rec, *toe), bp.foot_flat_phi0_rad - rec[0, 0], 0.0)
-    _impact(sim, toe, True, "heel-down")
+    """Standing on the toe after a landing, the heel has reached the ground: the foot comes
+    flat about the toe, and the heel stop then holds it (left to pymunk's stop, a
+    stiff-legged heel strike came back up at 1 m/s, its joint errors corrected within a
+    step)."""
+    _come_flat(sim, toe_anchor(sim.body_params), "heel-down")
     _settle(sim)
 
 

@@ -36,7 +36,14 @@ from envs.jumper.joint_passive import (
     JointPassiveParameters,
     joint_passive_moments,
 )
-from envs.jumper.landing import heel_anchor, heel_down, lift_into_flight, toe_down, touch_down
+from envs.jumper.landing import (
+    heel_anchor,
+    heel_down,
+    lift_into_flight,
+    toe_anchor,
+    toe_down,
+    touch_down,
+)
 from envs.jumper.layout import (
     BODY_STATE_DTYPE,
     MODEL_DTYPE,
@@ -69,6 +76,12 @@ COLLAPSE_HIP_HEIGHT_M = 0.30
 _FAILURES = failure_reasons(MAX_ANGULAR_VELOCITY, MAX_JOINT_GAP_M)
 _NO_SAMPLES = np.zeros(0, dtype=SAMPLE_DTYPE)
 _STATIC_CACHE_SIZE = 64  # postures whose static optimization is kept
+# the landing's events and what lands the foot (envs.jumper.landing)
+_LANDING_EVENTS = {
+    Event.TOUCH_DOWN: touch_down,
+    Event.TOE_DOWN: toe_down,
+    Event.HEEL_DOWN: heel_down,
+}
 
 
 def model_record(body: BodyParameters, physics_dt: float, landing: bool = False) -> np.ndarray:
@@ -185,7 +198,7 @@ class JumperSimulator(KernelEvents, StateViews):
             self._prime_solver(q)
         s = self._state[0]
         s["pin_point"] = (0.0, 0.0)
-        s["pin_anchor"] = (-bp.com_from_distal_m[0], 0.0)  # the toe
+        s["pin_anchor"] = toe_anchor(bp)
         s["heel_pinned"] = 0.0
         s["landed"] = s["landing_grf_peak"] = s["heel_up"] = 0.0
         self.touch_down_time: float | None = None  # the first landing's (end of its step)
@@ -295,17 +308,12 @@ class JumperSimulator(KernelEvents, StateViews):
         return self.static_excitation.copy()
 
     def after_kernel(self, event: int) -> bool:
-        """As ``KernelEvents.after_kernel``, and a touch-down or toe-down lands the foot."""
-        if event == Event.TOUCH_DOWN:
-            touch_down(self)
-            return True
-        if event == Event.TOE_DOWN:
-            toe_down(self)
-            return True
-        if event == Event.HEEL_DOWN:
-            heel_down(self)
-            return True
-        return super().after_kernel(event)
+        """As ``KernelEvents.after_kernel``, and the landing's events land the foot."""
+        land = _LANDING_EVENTS.get(event)
+        if land is None:
+            return super().after_kernel(event)
+        land(self)
+        return True
 
     # ------------------------------------------------------------ state
     def _read_state(self) -> None:
