@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import time
@@ -80,13 +81,16 @@ def learning_curve(run_dir: Path) -> dict[str, list] | None:
     """The evaluations of a run by env steps, from its TensorBoard events: the mean fraction of
     the optimum (``eval/fraction_of_optimal``) and, where logged, the worst episode's
     (``eval/worst_fraction_of_optimal``).  A resumed run's later events replace earlier ones
-    at the same step.  None without events."""
+    at the same step.  A run whose events hold no fraction (trained before its optimum was
+    shipped) gets its saved checkpoints scored instead (:func:`checkpoint_curve`).  None
+    without either."""
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     tags = {
         "fraction_of_optimal": "eval/fraction_of_optimal",
         "worst_fraction_of_optimal": "eval/worst_fraction_of_optimal",
     }
+
     series: dict[str, dict[int, float]] = {k: {} for k in tags}
     files = sorted(
         Path(run_dir).glob("tb/**/events.out.tfevents*"), key=lambda p: p.stat().st_mtime
@@ -98,7 +102,7 @@ def learning_curve(run_dir: Path) -> dict[str, list] | None:
             if tag in acc.Tags()["scalars"]:
                 series[key].update({int(e.step): float(e.value) for e in acc.Scalars(tag)})
     if not series["fraction_of_optimal"]:
-        return None
+        return checkpoint_curve(run_dir)
     steps = sorted(series["fraction_of_optimal"])
     curve: dict[str, list] = {
         "timesteps": steps,
@@ -188,6 +192,23 @@ def make_record(
         "machine": machine,
         "learning_curve": learning_curve(run_dir),
     }
+
+
+CURVE_POINTS = 20  # checkpoints checkpoint_curve scores at most (one episode each)
+
+
+def checkpoint_curve(run_dir: Path, points: int = CURVE_POINTS) -> dict[str, list] | None:
+    """The fraction of the optimum of one deterministic evaluation episode of saved checkpoints
+    ``checkpoints/model_<steps>_steps.zip``: at most ``points`` of them, evenly spaced, the
+    last included; None if there are none or the env has no optimum."""
+    saved = {int(p.stem.split("_")[1]): p for p in Path(run_dir).glob("checkpoints/model_*.zip")}
+    every = max(1, math.ceil(len(saved) / points))
+    steps = sorted(saved)[::-1][::every][::-1]
+    fractions = [evaluate(run_dir, 1, seed=1000, checkpoint=saved[t])["fraction_of_optimal_mean"]
+                 for t in steps]  # fmt: skip
+    if not steps or any(f is None for f in fractions):
+        return None
+    return {"timesteps": steps, "fraction_of_optimal": fractions}
 
 
 def write_outputs(records: list[dict], out: Path) -> None:

@@ -144,6 +144,7 @@ def run_episode(
                     u_env,
                     info["grf"].copy(),
                     np.array(getattr(u.sim, "phi", [0.0]), dtype=float).copy(),
+                    info.get("phase"),
                 )
             )
             if u.render_mode == "rgb_array":

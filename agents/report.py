@@ -62,6 +62,8 @@ def write_report(
     opt_frames: list = []
     if env_id == "Jump-v0":
         lines += _jump_figures(plt, env, ep, t, act, grf, out, stem, opt_frames)
+    elif env_id == "JumpLand-v0":
+        lines += _landing_figures(plt, env, ep, out, stem, opt_frames)
     elif env_id == "AnkleJump-v0":
         lines += _ankle_figures(plt, env, t, act, out, stem, opt_frames)
     else:
@@ -80,6 +82,43 @@ def write_report(
     path = out / f"{stem}.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _landing_figures(plt, env, ep, out: Path, stem: str, opt_frames: list) -> list[str]:
+    """JumpLand-v0: the policy's excitations over the multiphase optimum's, phases shaded,
+    and the mean excitation of each muscle in each phase; the optimum's frames (one per
+    policy step) go to ``opt_frames``.  Returns the report's lines."""
+    import gymnasium as gym
+
+    from envs.jumper.muscle_params import MUSCLES
+    from optimal import landing
+    from optimal.landing_figures import excitation_figure
+    from optimal.landing_reference import load_landing_reference
+
+    dt = env.unwrapped.dt
+    policy = [{"time": r[0] - dt, "excitation": r[1], "phase": r[4]} for r in ep["rows"]]
+    opt_env = gym.make("JumpLand-v0", control_dt=landing.CONTROL_DT_S, max_episode_steps=-1,
+                       render_mode="rgb_array")  # fmt: skip
+    optimum: list = []
+    landing.episode(load_landing_reference().x, optimum, opt_env)
+    every = max(1, round(dt / landing.CONTROL_DT_S))
+    opt_frames += [s.pop("frame") for s in optimum][::every]
+    excitation_figure(plt, optimum, out / f"{stem}_excitations.png", {"policy": policy})
+    header = "| phase | " + " | ".join(MUSCLES) + " |"
+    lines = [f"![excitations]({stem}_excitations.png)", "",
+             "Mean excitation by phase, policy / optimum:", "",
+             header, "|---" * (len(MUSCLES) + 1) + "|"]  # fmt: skip
+    for phase in ("propulsion", "flight", "landing"):
+        means = [_phase_mean(tr, phase) for tr in (policy, optimum)]
+        cells = [f"{a:.2f} / {b:.2f}" for a, b in zip(*means, strict=True)]
+        lines.append(f"| {phase} | " + " | ".join(cells) + " |")
+    return [*lines, ""]
+
+
+def _phase_mean(trace: list, phase: str) -> np.ndarray:
+    """Mean excitations (8,) over a trace's steps in ``phase`` (NaN if none)."""
+    rows = [s["excitation"] for s in trace if s["phase"] == phase]
+    return np.mean(rows, axis=0) if rows else np.full(8, np.nan)
 
 
 def _jump_figures(plt, env, ep, t, act, grf, out: Path, stem: str, opt_frames: list) -> list[str]:

@@ -7,6 +7,11 @@
   the standing COM height).
 * ``AnkleJump-v0``: the shipped optimum of the torque model (``optimal.ankle``) from the
   default start (its lean, the nominal plantarflexor); the score is ZWL's P' over its P'.
+* ``JumpLand-v0``: the shipped multiphase optimum (``optimal.landing_reference``) of the jump
+  from the squat with the default landing penalty; the score is the jump height kept (Pandy's
+  jump height, 0 for a failed landing, less the impact penalty) over the optimum's.  Not the
+  return, which also counts the 0.24 m of standing up from the squat: rising to standing
+  without a jump would score 43 % of the optimum's return.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ import numpy as np
 from envs.ankle.env import AnkleJumpEnv
 from envs.ankle.params import ZWL_ACTUATOR
 from envs.jumper.env import JumpEnv
+from envs.jumper.land_env import JumpLandEnv
 from envs.rod.env import RodJumpEnv
 from optimal.rod import optimal_apex_height
 
@@ -55,6 +61,22 @@ def _ankle_optimum(env: AnkleJumpEnv, lean_deg: float) -> float | None:
     return ref.jump_height if same and env.physics_dt == ref.physics_dt else None
 
 
+@lru_cache(maxsize=1)
+def landing_reference_height() -> float | None:
+    """The shipped JumpLand-v0 optimum's jump height kept (m), or None if none is shipped."""
+    from optimal.landing_reference import PATH, load_landing_reference
+
+    return load_landing_reference().figures["jump_height_kept"] if PATH.exists() else None
+
+
+def _landing_optimum(env: JumpLandEnv, info: dict[str, Any]) -> float | None:
+    """The optimum of a JumpLand-v0 start: shipped for the jump from the squat with the
+    default landing penalty."""
+    same = (env.impact_penalty, env.grf_threshold_bw) == (0.01, 4.0)
+    jump = env._start_options["start"] == "jump" and info.get("posture") == "squat"
+    return landing_reference_height() if same and jump else None
+
+
 # The score's info keys that SB3's Monitor copies into info["episode"] (agents.env_factory).
 MONITOR_KEYWORDS = ("height", "fraction_of_optimal")
 
@@ -82,6 +104,8 @@ class Score:
             self._optimum = opt - self._h_start
         elif isinstance(u, AnkleJumpEnv):
             self._optimum = _ankle_optimum(u, info["lean_deg"])
+        elif isinstance(u, JumpLandEnv):
+            self._optimum = _landing_optimum(u, info)
         elif info.get("posture") is None:  # joint_angles_deg: no shipped optimum
             self._optimum = None
         else:
@@ -92,6 +116,8 @@ class Score:
         if self._rod:
             end = info.get("apex_height") or info["height_function"]
             height = end - self._h_start
+        elif isinstance(self.env, JumpLandEnv):
+            height = info["jump_height_kept"]
         else:
             h = info.get("jump_height")
             height = h if h is not None else -math.inf
@@ -109,7 +135,8 @@ class ScoreWrapper(gym.Wrapper):
     """Adds ``height``, ``optimal_height``, ``fraction_of_optimal`` to the last step's info.
 
     ``height`` is the quantity the optimum is stated in: the apex gain (m) for the rod, the
-    jump height (m) for the jumper (:class:`Score`).
+    jump height (m) for the jumper, the jump height kept (m) for the jump with landing
+    (:class:`Score`).
     """
 
     def __init__(self, env: gym.Env) -> None:

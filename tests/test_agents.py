@@ -411,3 +411,20 @@ def test_countermovement_depth_of_the_exact_rod_optimum():
         # H is sampled at the 10 ms control steps; the push starts within the step of the
         # impact, so the lowest sample may lie up to a step's rise (< 1 mm) above 0.
         assert depth - 1e-3 < ep["countermovement_depth"] <= depth + 1e-9
+
+
+def test_a_run_without_logged_fractions_gets_its_checkpoints_scored(tmp_path):
+    """JumpLand-v0 trained with no evaluations: the learning curve scores its checkpoints
+    against the multiphase optimum, each as agents.evaluate scores it."""
+    from agents.benchmark import checkpoint_curve, learning_curve
+
+    run = short_run(
+        tmp_path, "JumpLand-v0", "ppo", timesteps=256, eval_freq=0, save_freq=128, n_envs=1,
+        overrides={"n_steps": 128, "batch_size": 64},
+    )  # fmt: skip
+    curve = learning_curve(run)
+    assert curve == checkpoint_curve(run)
+    assert curve["timesteps"] == [128, 256]
+    again = evaluate(run, 1, seed=1000, checkpoint=run / "checkpoints/model_256_steps.zip")
+    assert curve["fraction_of_optimal"][1] == again["fraction_of_optimal_mean"]
+    assert checkpoint_curve(run, points=1)["timesteps"] == [256]  # the last kept

@@ -57,6 +57,7 @@ def test_a_failed_landing_forfeits_the_height_and_pays_for_its_impact(mode):
     penalty = 0.01 * max(0.0, last["landing_grf_peak_bw"] - 1.0)
     assert penalty > 0.0
     assert sum(rewards) == pytest.approx(-penalty, abs=1e-12)
+    assert last["episode_return"] == pytest.approx(sum(rewards), abs=1e-12)
     if mode == "sparse":
         assert all(r == 0.0 for r in rewards[:-1])
 
@@ -76,6 +77,7 @@ def test_coming_to_rest_ends_the_episode_and_keeps_the_height(monkeypatch):
     assert 0.0 <= last["time_to_rest"] < dt + 1e-9
     assert last["time"] == pytest.approx(last["touch_down_time"] + 0.2, abs=dt + 1e-9)
     assert sum(rewards) == 0.0 and last["impacts"][0]["point"] == "flat"
+    assert last["episode_return"] == 0.0
 
 
 def test_a_drop_without_a_posture_starts_from_the_drop_posture():
@@ -117,15 +119,46 @@ def test_bad_landing_input_is_a_clear_error(make, match):
 
 
 def test_the_multiphase_problem_flies_the_shipped_propulsion_and_scores_a_fall_below_rest():
-    from optimal.landing import N_PARAMS, episode, nodes
+    from optimal.landing import N_NODE_PARAMS, N_PARAMS, episode, shipped_propulsion, split
     from optimal.reference import load_reference
 
-    x = np.full(N_PARAMS, 0.2)
+    x = np.r_[shipped_propulsion(), np.full(N_NODE_PARAMS, 0.2)]
     first, again = episode(x), episode(x)
-    assert first == again  # deterministic
+    assert first["score"] == again["score"]  # deterministic
+    np.testing.assert_array_equal(first["x"], again["x"])
     ref = load_reference("Jump-v0", "squat")
     assert first["jump_height"] == pytest.approx(ref.jump_height, rel=2e-3)  # 5 ms steps held
     assert first["touch_down_time"] is not None and first["end"] != "rest"
-    assert -1.0 <= first["score"] - first["return"] < -0.5  # below any landing at rest
-    with pytest.raises(ValueError, match="expected 512 parameters, got 3"):
-        nodes([0.1, 0.2, 0.3])
+    assert -1.0 <= first["score"] < -0.5 + 0.5 * 0.7  # below any landing at rest
+    with pytest.raises(ValueError, match=f"expected {N_PARAMS} parameters, got 3"):
+        split([0.1, 0.2, 0.3])
+
+
+def test_a_feedback_landing_is_a_node_solution_replayed_bit_for_bit():
+    from optimal import landing, landing_search
+
+    rng = np.random.default_rng(3)
+    z = np.r_[landing.shipped_propulsion(), rng.uniform(0.3, 0.7, landing_search.N_LAW)]
+    by_law = landing_search.episode(z)
+    by_nodes = landing.episode(by_law["x"])
+    assert by_nodes["score"] == by_law["score"] and by_nodes["time"] == by_law["time"]
+    np.testing.assert_array_equal(by_nodes["x"], by_law["x"])
+
+
+def test_a_flight_ending_before_its_apex_keeps_only_the_height_reached():
+    """Touching down while the COM still rises reached no ballistic apex: the flight's record
+    and the env's height become the COM height at touch-down."""
+    from envs.jumper.landing import _apex_reached
+
+    env = gym.make("JumpLand-v0")
+    actions = _jump_actions(env)
+    env.reset(seed=0)
+    sim, k = env.unwrapped.sim, 0
+    while sim.lift_off_time is None:
+        env.step(actions[k])
+        k += 1
+    predicted = sim.flights[0][1]
+    assert sim.com_velocity[1] > 0.0 and predicted > sim.com[1]
+    _apex_reached(sim)
+    assert sim.flights[0][1] == sim.flight_height == sim.com[1]
+    assert env.unwrapped._height() == sim.com[1]

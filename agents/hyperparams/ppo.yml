@@ -99,3 +99,23 @@ AnkleJump-v0-B:
 AnkleJump-v0-C:
   <<: *ankle_ppo
   env_kwargs: {model: C}
+
+# The whole jump with landing: Jump-v0's settings, longer episodes (up to 300 steps).
+JumpLand-v0:
+  n_timesteps: 1000000    # ~40 min here beside the landing searches (the issue sets no budget)
+  n_envs: 4
+  vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
+  policy: MlpPolicy
+  n_steps: 512            # 4 x 512 = 2048 samples per update: several whole episodes
+  batch_size: 256
+  gamma: 1.0              # undiscounted, as Jump-v0: the return is the height kept
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: -0.5
+  env_kwargs: {}

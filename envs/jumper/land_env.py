@@ -74,8 +74,11 @@ class JumpLandEnv(JumpEnv):
     Jump-v0's, with ``"phase"`` now "propulsion", "flight" or "landing" (and the foot's
     ``"contact"``: "flat", "heel_off", "flight").  At the end also ``"landed"`` (came to
     rest), ``"touch_down_time"`` (s, the end of the physics step it fell in),
-    ``"landing_grf_peak_bw"``, ``"time_to_rest"`` (s from touch-down, or None) and
-    ``"impacts"`` (time, point, impulse N s, energy lost J).
+    ``"landing_grf_peak_bw"``, ``"time_to_rest"`` (s from touch-down, or None),
+    ``"impacts"`` (time, point, impulse N s, energy lost J), ``"episode_return"`` (m, the
+    sum of the rewards: the rise from the start kept, less the impact penalty) and
+    ``"jump_height_kept"`` (m: the jump height above standing, 0 for a failed landing, less
+    the impact penalty; None for a drop), the score of :mod:`agents.scoring`.
 
     ## Arguments
 
@@ -148,6 +151,9 @@ class JumpLandEnv(JumpEnv):
             if failed:
                 reward -= height
             info.update(self._landing_info(peak_bw))
+            info["episode_return"] = (0.0 if failed else height) - penalty
+            jump = info["jump_height"]
+            info["jump_height_kept"] = None if jump is None else (0.0 if failed else jump) - penalty
         return obs, float(reward), terminated, truncated, info
 
     def _landing_info(self, peak_bw: float) -> dict[str, Any]:

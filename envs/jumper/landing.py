@@ -120,6 +120,7 @@ def _settle(sim) -> None:
 
 def touch_down(sim) -> None:
     """The foot reached the ground in flight: back to the ground, impact, stance."""
+    _apex_reached(sim)
     bp = sim.body_params
     rec = sim.body_records
     toe, heel = toe_anchor(bp), heel_anchor(bp)
@@ -148,6 +149,14 @@ def touch_down(sim) -> None:
         sim.touch_down_time = sim.time
         sim._state["landed"] = 1.0
     _settle(sim)
+
+
+def _apex_reached(sim) -> None:
+    """A flight that ends with the COM still rising reached no ballistic apex: its record
+    (and the flight height) becomes the highest COM height it did reach, the present one."""
+    if sim.flights and sim.com_velocity[1] > 0.0:
+        sim.flight_height = float(sim.com[1])
+        sim.flights[-1] = (sim.flights[-1][0], sim.flight_height)
 
 
 def _come_flat(sim, pivot, point: str) -> None:

@@ -1,0 +1,83 @@
+"""The shipped multiphase optimum of JumpLand-v0: it replays, it is what its search found, its
+findings are what it does, and the RL score is measured against it."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import envs  # noqa: F401
+from optimal import landing, landing_reference, landing_search
+
+
+@pytest.fixture(scope="module")
+def ref():
+    return landing_reference.load_landing_reference()
+
+
+def test_the_shipped_optimum_replays_its_figures_bit_for_bit(ref):
+    assert landing_reference.replay(ref) == ref.figures
+    assert ref.figures["end"] == "rest"
+    assert ref.figures["score"] == ref.figures["return"] > 0.0
+
+
+def test_the_shipped_nodes_are_the_feedback_laws_samples(ref):
+    out = landing_search.episode(np.asarray(ref.z))
+    np.testing.assert_array_equal(out["x"], ref.x)
+    assert out["score"] == ref.figures["score"]
+
+
+def test_the_findings_are_what_the_optimum_does(ref):
+    assert landing_reference.findings(ref.x) == ref.findings
+
+
+def test_the_checks_record_every_perturbation_and_start(ref):
+    c = ref.checks
+    assert c["perturbations"] > 2 * landing_search.N_LAW
+    assert 0 <= c["raising"] <= c["perturbations"]
+    assert c["best_perturbation"][1] <= ref.figures["score"] or c["raising"] > 0
+    assert len(c["multi_start"]) >= 1
+
+
+def test_jumpland_scores_an_episode_against_the_multiphase_optimum(ref):
+    """The optimum's excitations stepped through the scored env are 100 % of it."""
+    from agents.scoring import ScoreWrapper
+
+    trace: list = []
+    landing.episode(ref.x, trace)
+    env = ScoreWrapper(
+        gym.make("JumpLand-v0", control_dt=landing.CONTROL_DT_S, max_episode_steps=-1)
+    )
+    env.reset(seed=0)
+    for step in trace:
+        *_, term, trunc, info = env.step(step["excitation"])
+    assert term or trunc
+    assert info["optimal_height"] == ref.figures["jump_height_kept"]
+    assert info["fraction_of_optimal"] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_a_malformed_landing_reference_is_a_clear_error(tmp_path):
+    bad = tmp_path / "JumpLand-v0-squat.json"
+    bad.write_text(json.dumps({"x": [0.1, 0.2]}))
+    with pytest.raises(ValueError, match=r"cannot read the landing reference .*JumpLand"):
+        landing_reference.load_landing_reference(bad)
+
+
+def test_a_search_resumed_from_its_checkpoint_ends_where_an_unbroken_one_does(tmp_path):
+    import cma
+
+    def new_es():
+        return cma.CMAEvolutionStrategy(np.full(4, 0.5), 0.2, {"seed": 3, "verbose": -9})
+
+    straight = landing.cma_search(tmp_path / "a.ckpt", new_es, _sphere, 48, workers=1)
+    landing.cma_search(tmp_path / "b.ckpt", new_es, _sphere, 24, workers=1)
+    resumed = landing.cma_search(tmp_path / "b.ckpt", new_es, _sphere, 48, workers=1)
+    np.testing.assert_array_equal(resumed.result.xbest, straight.result.xbest)
+    assert resumed.evaluations == straight.evaluations == 48
+
+
+def _sphere(x) -> float:
+    return float(np.sum((np.asarray(x) - 0.3) ** 2))
