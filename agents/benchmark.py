@@ -128,7 +128,7 @@ def plot_learning_curves(records: list[dict], path: Path) -> Path | None:
         return None
     configs = sorted({r["config"] for r in recs})
     fig, axes = plt.subplots(1, len(configs), figsize=(5.2 * len(configs), 4.0), squeeze=False)
-    colours = {"ppo": "tab:blue", "sac": "tab:red"}
+    colours = {"ppo": "tab:blue", "sac": "tab:red", "tqc": "tab:green", "crossq": "tab:purple"}
     for ax, config in zip(axes[0], configs, strict=True):
         for r in sorted(
             (r for r in recs if r["config"] == config), key=lambda r: (r["algo"], r["seed"])

@@ -15,7 +15,8 @@ from typing import Any
 import yaml
 
 HYPERPARAMS = Path(__file__).parent / "hyperparams"
-ALGOS = ("ppo", "sac")
+ALGOS = ("ppo", "sac", "tqc", "crossq")  # SB3's PPO, SAC; sb3-contrib's TQC, CrossQ
+OFF_POLICY = ("sac", "tqc", "crossq")  # replay-buffer algorithms
 # Config keys that are not keywords of the SB3 algorithm (agents.train reads them).
 NON_ALGO_KEYS = (
     "n_timesteps",
@@ -45,11 +46,12 @@ class UsageError(ValueError):
 
 def algo_class(algo: str):
     """The SB3 algorithm class of ``algo``."""
+    from sb3_contrib import TQC, CrossQ
     from stable_baselines3 import PPO, SAC
 
     if algo not in ALGOS:
         raise ValueError(f"unknown algo {algo!r}; known: {ALGOS}")
-    return {"ppo": PPO, "sac": SAC}[algo]
+    return {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo]
 
 
 def load_config(algo: str, name: str) -> dict[str, Any]:

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from agents.config import normalize_kwargs, resolve_config
+from agents.config import OFF_POLICY, normalize_kwargs, resolve_config
 from optimal.revision import git_revision
 
 
@@ -152,7 +152,7 @@ def resumed_run(run_dir: Path, timesteps: int | None):
     state = latest_state(
         run_dir,
         needs_vecnormalize=normalize_kwargs(cfg) is not None,
-        needs_replay_buffer=meta["algo"] == "sac" and cfg.get("save_replay_buffer", True),
+        needs_replay_buffer=meta["algo"] in OFF_POLICY and cfg.get("save_replay_buffer", True),
     )
     if state is not None and state.steps >= timesteps:
         raise ValueError(

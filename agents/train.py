@@ -1,4 +1,4 @@
-"""Train PPO or SAC (stable-baselines3) on RodJump-v0 or Jump-v0, monitored in TensorBoard.
+"""Train PPO, SAC (stable-baselines3), TQC or CrossQ (sb3-contrib), monitored in TensorBoard.
 
     python -m agents.train --env Jump-v0 --algo ppo --seed 0 [--timesteps N]
     python -m agents.train --env Jump-v0 --algo sac --seed 0 --hyperparams gamma=1.0

@@ -34,8 +34,11 @@ def short_run(tmp_path, config: str, algo: str, timesteps: int, eval_freq: int, 
     )
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
-@pytest.mark.parametrize("config", ["RodJump-v0", "Jump-v0"])
+@pytest.mark.parametrize(
+    ("algo", "config"),
+    [(a, c) for a in ("ppo", "sac") for c in ("RodJump-v0", "Jump-v0")]
+    + [("tqc", "RodJump-v0"), ("crossq", "Jump-v0")],
+)
 def test_train_resume_and_evaluate_smoke(tmp_path, algo, config):
     run = short_run(
         tmp_path,

@@ -1,0 +1,41 @@
+# CrossQ hyperparameters keyed by env id (rl-baselines3-zoo layout; sb3-contrib's CrossQ:
+# batch-renormalised critics, no target network). Start: zoo's CrossQ settings (learning rate
+# 1e-3, policy_delay 3, the defaults) on this project's SAC budgets; changes commented.
+RodJump-v0:
+  n_timesteps: 30000      # as SAC's
+  n_envs: 1
+  policy: MlpPolicy
+  learning_rate: 1.0e-3   # zoo's CrossQ default
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  learning_starts: 1000
+  ent_coef: auto
+  policy_delay: 3         # zoo's: one actor update per three critic updates
+  normalize: {norm_obs: true, norm_reward: false}
+  policy_kwargs:
+    # sb3-contrib's default critic is 2 x 2048 units; 256 keeps a CPU step near SAC's cost.
+    net_arch: {pi: [64, 64], qf: [256, 256]}
+  env_kwargs: {}
+
+Jump-v0:
+  n_timesteps: 300000     # the issue's off-policy budget
+  n_envs: 1
+  vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
+  policy: MlpPolicy
+  learning_rate: 1.0e-3
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.99
+  train_freq: 2           # one gradient step per two env steps, as SAC's: fits a session
+  gradient_steps: 1
+  learning_starts: 5000
+  ent_coef: auto
+  policy_delay: 3
+  n_steps: 5              # 5-step returns, as SAC's
+  normalize: {norm_obs: true, norm_reward: false}
+  policy_kwargs:
+    net_arch: {pi: [128, 128], qf: [512, 512]}  # wider critics than the actor, as CrossQ's
+  env_kwargs: {}

@@ -1,0 +1,42 @@
+# TQC hyperparameters keyed by env id (rl-baselines3-zoo layout; sb3-contrib's TQC). Start:
+# this project's SAC settings (sac.yml) with zoo's TQC additions (hyperparams/tqc.yml:
+# top_quantiles_to_drop_per_net 2, 25 quantiles, 2 critics, the defaults); changes commented.
+RodJump-v0:
+  n_timesteps: 30000      # as SAC's
+  n_envs: 1
+  policy: MlpPolicy
+  learning_rate: 1.0e-3   # as SAC's (zoo Pendulum-v1)
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.02
+  train_freq: 1
+  gradient_steps: 1
+  learning_starts: 1000
+  ent_coef: auto
+  top_quantiles_to_drop_per_net: 2  # zoo's default: drop 2 of 25 quantiles a critic
+  normalize: {norm_obs: true, norm_reward: false}  # as SAC's: replayed rewards must not drift
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs: {}
+
+Jump-v0:
+  n_timesteps: 300000     # the issue's off-policy budget
+  n_envs: 1
+  vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
+  policy: MlpPolicy
+  learning_rate: 3.0e-4   # zoo Hopper-v3
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.99             # as SAC's, whose 0.995-1 tries all gave the same quick push
+  tau: 0.005
+  train_freq: 2           # one gradient step per two env steps, as SAC's: fits a session
+  gradient_steps: 1
+  learning_starts: 5000
+  ent_coef: auto
+  top_quantiles_to_drop_per_net: 2
+  n_steps: 5              # 5-step returns, as SAC's
+  normalize: {norm_obs: true, norm_reward: false}
+  policy_kwargs:
+    net_arch: [128, 128]
+  env_kwargs: {}
