@@ -81,3 +81,23 @@ def test_a_search_resumed_from_its_checkpoint_ends_where_an_unbroken_one_does(tm
 
 def _sphere(x) -> float:
     return float(np.sum((np.asarray(x) - 0.3) ** 2))
+
+
+def test_the_excitation_figure_shades_each_phase_once(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from optimal.landing_figures import excitation_figure, phase_spans
+
+    u = np.zeros(8)
+    phases = ["propulsion"] * 3 + ["flight"] * 2 + ["landing"] * 2
+    trace = [{"time": k * 0.005, "phase": p, "excitation": u, "activation": u}
+             for k, p in enumerate(phases)]  # fmt: skip
+    spans = phase_spans(trace)
+    assert [p for p, _, _ in spans] == ["propulsion", "flight", "landing"]
+    np.testing.assert_allclose([(a, b) for _, a, b in spans], [(0, 0.015), (0.015, 0.025),
+                                                               (0.025, 0.035)])  # fmt: skip
+    excitation_figure(plt, trace, tmp_path / "f.png", {"policy": trace})
+    assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
