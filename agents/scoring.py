@@ -73,7 +73,8 @@ def _landing_optimum(env: JumpLandEnv, info: dict[str, Any]) -> float | None:
     """The optimum of a JumpLand-v0 start: shipped for the jump from the squat with the
     default landing penalty."""
     same = (env.impact_penalty, env.grf_threshold_bw) == (0.01, 4.0)
-    jump = env._start_options["start"] == "jump" and info.get("posture") == "squat"
+    # A jump starts on the ground ("propulsion"); a drop starts in flight.
+    jump = info.get("phase") == "propulsion" and info.get("posture") == "squat"
     return landing_reference_height() if same and jump else None
 
 

@@ -101,3 +101,16 @@ def test_the_excitation_figure_shades_each_phase_once(tmp_path):
                                                                (0.025, 0.035)])  # fmt: skip
     excitation_figure(plt, trace, tmp_path / "f.png", {"policy": trace})
     assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_only_the_default_jump_from_the_squat_has_the_optimum(ref):
+    from agents.scoring import ScoreWrapper
+
+    for kwargs, options, optimum in [
+        ({}, None, ref.figures["jump_height_kept"]),
+        ({}, {"start": "drop"}, None),
+        ({"impact_penalty": 0.05}, None, None),
+    ]:
+        env = ScoreWrapper(gym.make("JumpLand-v0", **kwargs))
+        env.reset(seed=0, options=options)
+        assert env.score._optimum == optimum
