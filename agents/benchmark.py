@@ -36,6 +36,7 @@ from agents.train import train
 # The configurations whose best run of each algo is shipped in agents/pretrained/.
 EXPORTED_CONFIGS = (
     "Jump-v0",
+    "JumpLand-v0",
     "RodJump-v0",
     "RodJump-v0-random-start",
     "AnkleJump-v0-A",
