@@ -118,7 +118,9 @@ def _landing_figures(plt, env, ep, out: Path, stem: str, opt_frames: list) -> li
 def _phase_mean(trace: list, phase: str) -> np.ndarray:
     """Mean excitations (8,) over a trace's steps in ``phase`` (NaN if none)."""
     rows = [s["excitation"] for s in trace if s["phase"] == phase]
-    return np.mean(rows, axis=0) if rows else np.full(8, np.nan)
+    from envs.jumper.muscle_params import N_MUSCLES
+
+    return np.mean(rows, axis=0) if rows else np.full(N_MUSCLES, np.nan)
 
 
 def _jump_figures(plt, env, ep, t, act, grf, out: Path, stem: str, opt_frames: list) -> list[str]:

@@ -26,7 +26,7 @@ import numpy as np
 from envs.ankle.env import AnkleJumpEnv
 from envs.ankle.params import ZWL_ACTUATOR
 from envs.jumper.env import JumpEnv
-from envs.jumper.land_env import JumpLandEnv
+from envs.jumper.land_env import GRF_THRESHOLD_BW, IMPACT_PENALTY, JumpLandEnv
 from envs.rod.env import RodJumpEnv
 from optimal.rod import optimal_apex_height
 
@@ -72,7 +72,7 @@ def landing_reference_height() -> float | None:
 def _landing_optimum(env: JumpLandEnv, info: dict[str, Any]) -> float | None:
     """The optimum of a JumpLand-v0 start: shipped for the jump from the squat with the
     default landing penalty."""
-    same = (env.impact_penalty, env.grf_threshold_bw) == (0.01, 4.0)
+    same = (env.impact_penalty, env.grf_threshold_bw) == (IMPACT_PENALTY, GRF_THRESHOLD_BW)
     # A jump starts on the ground ("propulsion"); a drop starts in flight.
     jump = info.get("phase") == "propulsion" and info.get("posture") == "squat"
     return landing_reference_height() if same and jump else None

@@ -22,12 +22,12 @@ __all__ = ["register_envs"]
 # with another time_limit or control_dt, pass max_episode_steps=round(time_limit /
 # control_dt), or -1 to leave the truncation to the env (agents.env_factory does).
 # reward_threshold: 95 % of the optimum's return from the default start, to the mm
-# (optimal.rod's exact apex; the shipped squat and model-C references; JumpLand-v0 has no
-# shipped optimum yet); tests/test_env_inputs.py checks.
+# (optimal.rod's exact apex; the shipped squat, multiphase and model-C references);
+# tests/test_env_inputs.py checks.
 ENVS = {
     "RodJump-v0": ("rod.env:RodJumpEnv", "rod.vector:RodJumpVectorEnv", 300, 1.150),
     "Jump-v0": ("jumper.env:JumpEnv", "jumper.vector:JumpVectorEnv", 200, 0.601),
-    "JumpLand-v0": ("jumper.land_env:JumpLandEnv", "jumper.vector:JumpLandVectorEnv", 300, None),
+    "JumpLand-v0": ("jumper.land_env:JumpLandEnv", "jumper.vector:JumpLandVectorEnv", 300, 0.558),
     # the threshold of the default model C
     "AnkleJump-v0": ("ankle.env:AnkleJumpEnv", "ankle.vector:AnkleJumpVectorEnv", 200, 0.081),
 }

@@ -53,7 +53,7 @@ NO_LIFT_OFF_SCORE = -2.0  # below every failed landing
 _ENV: dict = {}
 
 
-def _env():
+def process_env():
     """This process's JumpLand-v0 (made on first use)."""
     if "env" not in _ENV:
         import gymnasium as gym
@@ -116,7 +116,7 @@ def rollout(p, node, trace: list | None = None, env=None) -> dict:
     its start time, phase, excitations held and the activations at its end (and the frame,
     if ``env``, a JumpLand-v0 of ``CONTROL_DT_S`` to use instead of this process's, renders
     ``rgb_array``)."""
-    env = _env() if env is None else env.unwrapped
+    env = process_env() if env is None else env.unwrapped
     held = held_propulsion(p)
     per_node = round(NODE_S / CONTROL_DT_S)
     counts = {"flight": FLIGHT_NODES, "landing": LANDING_NODES}
@@ -145,7 +145,7 @@ def rollout(p, node, trace: list | None = None, env=None) -> dict:
         ret += r
         k += 1
         if "landing" in start and (k - start["landing"]) * CONTROL_DT_S <= STAY_UP_S:
-            up += _standing(sim) * CONTROL_DT_S
+            up += standing_measure(sim) * CONTROL_DT_S
         if term or trunc:
             break
     rise = sim.flights[0][1] - sim.initial_com[1] if sim.flights else 0.0
@@ -168,7 +168,7 @@ def _params(p, asked: dict) -> np.ndarray:
     return np.concatenate(rows)
 
 
-def _standing(sim) -> float:
+def standing_measure(sim) -> float:
     """How far up the hip is, 0 at the collapse height to 1 standing upright."""
     from envs.jumper.simulator import COLLAPSE_HIP_HEIGHT_M
 
@@ -176,11 +176,6 @@ def _standing(sim) -> float:
     hip = rec[3, 2] - bp.com_from_distal_m[3] * np.sin(rec[3, 0])
     top = sum(bp.length_m[:3]) - bp.length_m[0] * (1 - np.sin(bp.foot_flat_theta1_rad))
     return float(np.clip((hip - COLLAPSE_HIP_HEIGHT_M) / (top - COLLAPSE_HIP_HEIGHT_M), 0, 1))
-
-
-def objective(x) -> float:
-    """-score of ``x`` (CMA-ES minimises)."""
-    return -episode(x)["score"]
 
 
 def save_checkpoint(path: Path, state: dict) -> None:

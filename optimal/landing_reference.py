@@ -29,11 +29,11 @@ from envs.jumper.muscle_params import MUSCLES
 from optimal import landing, landing_search
 from optimal.reference import REFERENCE_DIR
 from optimal.switch_times import T_MAX_S
+from optimal.verify import PERTURBATIONS_S as SWITCH_SHIFTS_S  # +-2, 5, 10 ms, as Jump-v0's
 
 PATH = REFERENCE_DIR / "JumpLand-v0-squat.json"
 FIGURES = ("score", "return", "jump_height", "jump_height_kept", "landing_grf_peak_bw",
            "time_to_rest", "effort", "touch_down_time", "lift_off_time", "end")  # fmt: skip
-SWITCH_SHIFTS_S = (-0.010, -0.005, -0.002, 0.002, 0.005, 0.010)  # as optimal.verify's
 LAW_SHIFT = 0.02  # of a law parameter's range: the polish stage's step
 OPEN_LOOP_NOISE, OPEN_LOOP_DRAWS = 0.002, 20
 # Spägele et al. (1999), Results and Fig. 6: "Even preactivation can be observed in the

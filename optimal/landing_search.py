@@ -106,7 +106,7 @@ def objective(z, effort_weight: float = 0.0) -> float:
 def drop(z) -> dict:
     """The law of ``z`` landing a drop from DROP_HEIGHT_M, sampled once per node as in the
     jump; scored as the jump's landing is (0 at rest)."""
-    env, law = landing._env(), law_parameters(z)
+    env, law = landing.process_env(), law_parameters(z)
     env.reset(seed=0, options={"start": "drop", "drop_height": DROP_HEIGHT_M})
     sim, k, up, per_node = env.sim, 0, 0.0, round(landing.NODE_S / landing.CONTROL_DT_S)
     while True:
@@ -115,7 +115,7 @@ def drop(z) -> dict:
         *_, term, trunc, info = env.step(u)
         k += 1
         if sim.touch_down_time is not None:
-            up += landing._standing(sim) * landing.CONTROL_DT_S
+            up += landing.standing_measure(sim) * landing.CONTROL_DT_S
         if term or trunc:
             break
     score = 0.0 if info["landed"] else -1.0 + 0.5 * min(up / landing.STAY_UP_S, 1.0)

@@ -190,8 +190,9 @@ def test_a_rod_blow_up_ends_the_episode_with_a_reason():
     assert "angular velocity above" in info["failure"] and np.isfinite(r)
 
 
-@pytest.mark.parametrize("env_id", ["Jump-v0", "RodJump-v0", "AnkleJump-v0"])
+@pytest.mark.parametrize("env_id", ["Jump-v0", "RodJump-v0", "AnkleJump-v0", "JumpLand-v0"])
 def test_the_registered_reward_threshold_is_95_percent_of_the_optimum(env_id):
+    from optimal.landing_reference import load_landing_reference
     from optimal.reference import load_reference
     from optimal.rod import optimal_apex_height
 
@@ -200,6 +201,8 @@ def test_the_registered_reward_threshold_is_95_percent_of_the_optimum(env_id):
     u = env.unwrapped
     if env_id == "RodJump-v0":
         apex = optimal_apex_height(u.params, 0.0, 0.0)
+    elif env_id == "JumpLand-v0":  # its return: the rise from the squat, kept
+        apex = load_landing_reference().figures["return"] + info["height_function"]
     elif env_id == "AnkleJump-v0":  # the default model, C
         apex = load_reference(env_id, u.model).jump_height + u.sim.standing_com_height
     else:

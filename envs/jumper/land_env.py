@@ -14,6 +14,9 @@ from envs.jumper.joint_passive import joint_passive_moments
 from envs.jumper.landing import DROP_POSTURE_DEG
 from envs.jumper.moment_angle import FIG4_NORMALIZERS_NM
 
+# Our choice, the issue leaving both open: 1 cm of height per body weight of peak reaction
+# above 4 BW (documented kwargs; the shipped optimum is for these).
+IMPACT_PENALTY, GRF_THRESHOLD_BW = 0.01, 4.0
 TIME_LIMIT_S = 3.0  # the optimum's push (0.67 s) and flight (0.55 s), a landing and 0.2 s still
 # At rest: the COM slower than this (m/s) and every joint slower than REST_JOINT_SPEED (rad/s)
 # for REST_DURATION_S.  Our choices: 5 cm/s and 0.3 rad/s (17 deg/s) are below what the eye
@@ -91,7 +94,11 @@ class JumpLandEnv(JumpEnv):
 
     ## Version History
 
-    * v0: initial version.
+    * v0: initial version.  Changed before any release (the issues name v0): a flight that
+      ends with the COM still rising keeps the height it reached, not the apex predicted at
+      lift-off (the reward changes only for such flights); the last step's info gains
+      ``"episode_return"`` and ``"jump_height_kept"``.  The shipped optimum and PPO runs were
+      made on this version.
     """
 
     LANDING = True
@@ -99,8 +106,8 @@ class JumpLandEnv(JumpEnv):
     def __init__(
         self,
         *args: Any,
-        impact_penalty: float = 0.01,  # our choice: 1 cm of height per body weight over ...
-        grf_threshold_bw: float = 4.0,  # ... 4 BW (the issue leaves both open; documented kwargs)
+        impact_penalty: float = IMPACT_PENALTY,
+        grf_threshold_bw: float = GRF_THRESHOLD_BW,
         time_limit: float = TIME_LIMIT_S,
         **kwargs: Any,
     ) -> None:
