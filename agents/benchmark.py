@@ -320,6 +320,15 @@ def unfinished_run(root: Path) -> Path | None:
     return left[-1] if left else None
 
 
+def recorded(records: list[dict], config: str, algo: str, seed: int) -> bool:
+    """Whether ``records`` hold a run of (config, algo, seed) whose folder is still here."""
+    return any(
+        (r["config"], r["algo"], r["seed"]) == (config, algo, seed)
+        and (Path(r["run_dir"]) / "train_log.yml").exists()
+        for r in records
+    )
+
+
 def run_task(config, algo, seed, timesteps, runs, episodes, machine) -> dict:
     """Train one (config, algo, seed) and return its benchmark record: one Ray task of the
     sweep.  A task retried after its worker died resumes the run it had started."""
@@ -364,6 +373,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--address", default=None, help="a running Ray cluster (e.g. auto)")
     ap.add_argument(
         "--workers", type=int, default=None, help="embedded Ray's CPUs: trainings at once"
+    )
+    ap.add_argument(
+        "--skip-recorded",
+        action="store_true",
+        help="skip every (config, algo, seed) already recorded whose run folder is here "
+        "(a sweep started again after a kill trains only what it had not finished)",
     )
     ap.add_argument(
         "--record",
@@ -420,6 +435,7 @@ def main(argv: list[str] | None = None) -> int:
         for config in args.configs or ["RodJump-v0"]
         for algo in args.algos
         for seed in args.seeds
+        if not (args.skip_recorded and recorded(records, config, algo, seed))
     ]
     for rec in sweep(jobs, args, machine):
         # Re-read before writing: another benchmark may have added records meanwhile.

@@ -27,6 +27,7 @@ NON_ALGO_KEYS = (
     "base_env",
     "exploring_starts",
     "passive_starts",
+    "reference_starts",
     "time_feature",
     "eval_start_angles",
     "action_map",
@@ -147,7 +148,27 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
         raise ValueError(f"unknown best_model_metric {metric!r}; known: {BEST_MODEL_METRICS}")
     if cfg.get("action_map", "affine") not in ACTION_MAPS:
         raise ValueError(f"unknown action_map {cfg['action_map']!r}; known: {ACTION_MAPS}")
+    _check_reference_starts(cfg.get("reference_starts"))
+    starts = [k for k in ("exploring_starts", "passive_starts", "reference_starts") if cfg.get(k)]
+    if cfg.get("vec_env") == "native" and starts:
+        raise ValueError(f"vec_env 'native' takes no start wrappers; the config sets {starts}")
     _check_env(cfg["base_env"], cfg.get("env_kwargs") or {})
+
+
+def _check_reference_starts(spec: Any) -> None:
+    """``reference_starts``: absent, or {fraction in [0, 1], anneal_timesteps >= 1}."""
+    if spec is None:
+        return
+    if not isinstance(spec, dict) or set(spec) != {"fraction", "anneal_timesteps"}:
+        raise ValueError(f"reference_starts must be {{fraction, anneal_timesteps}}, got {spec!r}")
+    fraction = spec["fraction"]
+    if (
+        isinstance(fraction, bool)
+        or not isinstance(fraction, (int, float))
+        or not 0 <= fraction <= 1
+    ):
+        raise ValueError(f"reference_starts.fraction must lie in [0, 1], got {fraction!r}")
+    _check_count("reference_starts.anneal_timesteps", spec["anneal_timesteps"])
 
 
 def _check_count(name: str, value: Any) -> None:

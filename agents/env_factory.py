@@ -13,6 +13,7 @@ def make_env(
     rank: int,
     exploring_starts: dict[str, Any] | None = None,
     passive_starts: dict[str, Any] | None = None,
+    reference_starts: dict[str, Any] | None = None,
     use_time_feature: bool = False,
     start_angle_cycle: list[float] | None = None,
     action_map: str = "affine",
@@ -23,7 +24,12 @@ def make_env(
 
         import envs  # noqa: F401
         from agents.scoring import MONITOR_KEYWORDS, agent_view
-        from agents.wrappers import ExploringStarts, PassiveStarts, StartAngleCycle
+        from agents.wrappers import (
+            ExploringStarts,
+            PassiveStarts,
+            ReferenceStarts,
+            StartAngleCycle,
+        )
 
         # The env truncates itself at its time_limit, whatever control_dt the config sets.
         env = gym.make(env_id, max_episode_steps=-1, **env_kwargs)
@@ -31,6 +37,8 @@ def make_env(
             env = ExploringStarts(env, **exploring_starts)
         if passive_starts:  # training envs only (agents.wrappers)
             env = PassiveStarts(env, **passive_starts)
+        if reference_starts:  # training envs only: RL with demonstrations (agents.wrappers)
+            env = ReferenceStarts(env, **reference_starts)
         if start_angle_cycle:  # the evaluation env that picks the best model
             env = StartAngleCycle(env, start_angle_cycle)
         # Scored, optionally with the time feature; policies act in [-1, 1] (SB3's Gaussian/tanh
@@ -62,8 +70,8 @@ def make_vec_env(
 
         if not has_native_vector_env(env_id):
             raise ValueError(f"vec_env 'native': {env_id} has no native vector env")
-        starts = [k for k in ("exploring_starts", "passive_starts", "start_angle_cycle")
-                  if wrappers.get(k)]  # fmt: skip
+        names = ("exploring_starts", "passive_starts", "reference_starts", "start_angle_cycle")
+        starts = [k for k in names if wrappers.get(k)]
         if starts:
             raise ValueError(f"vec_env 'native' takes no start wrappers; the config sets {starts}")
         return NativeVecEnv(

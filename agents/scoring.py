@@ -170,10 +170,19 @@ def time_feature(env: gym.Env) -> gym.Env:
     gamma = 1 no state loops onto itself (a rod lying still would otherwise be a fixed point
     of the Bellman backup, whose value nothing pins down).  Applied to training and
     evaluation envs alike (config key ``time_feature``), as the policy reads the feature.
+    The step count starts from the env's own clock at reset (``info["time"]``), so an episode
+    that a training start wrapper begins part-way in (agents.wrappers) sees its true remaining
+    time.
     """
     from sb3_contrib.common.wrappers import TimeFeatureWrapper
 
-    return TimeFeatureWrapper(env, max_steps=episode_steps(env))
+    class EnvClockTimeFeature(TimeFeatureWrapper):
+        def reset(self, **kwargs):
+            obs, info = self.env.reset(**kwargs)
+            self._current_step = round(float(info.get("time", 0.0)) / float(self.unwrapped.dt))
+            return self._get_obs(obs), info
+
+    return EnvClockTimeFeature(env, max_steps=episode_steps(env))
 
 
 ACTION_MAPS = ("affine", "rectified")

@@ -60,8 +60,23 @@ def _validation_starts(cfg: dict[str, Any], env_kwargs: dict[str, Any]) -> list[
     return StartAngleCycle.from_config(lo, hi, cfg["eval_start_angles"])
 
 
-def _train_and_eval_envs(cfg: dict[str, Any], seed: int, eval_episodes: int):
-    """(training vector env, evaluation vector env, evaluation episodes) of a config."""
+def _reference_starts(cfg: dict[str, Any], steps_done: int) -> dict[str, Any] | None:
+    """ReferenceStarts' keywords (agents.wrappers) for each of ``n_envs`` training envs: the
+    config's annealing time and the steps already taken, in steps of one env."""
+    spec = cfg.get("reference_starts")
+    if not spec:
+        return None
+    n_envs = int(cfg["n_envs"])
+    return {
+        "fraction": spec["fraction"],
+        "anneal_steps": max(1, int(spec["anneal_timesteps"]) // n_envs),
+        "steps_done": int(steps_done) // n_envs,
+    }
+
+
+def _train_and_eval_envs(cfg: dict[str, Any], seed: int, eval_episodes: int, steps_done: int = 0):
+    """(training vector env, evaluation vector env, evaluation episodes) of a config;
+    ``steps_done``: the steps a resumed run has taken."""
     from agents.env_factory import make_vec_env
 
     env_id, env_kwargs = cfg["base_env"], dict(cfg.get("env_kwargs") or {})
@@ -73,6 +88,7 @@ def _train_and_eval_envs(cfg: dict[str, Any], seed: int, eval_episodes: int):
         seed,
         exploring_starts=cfg.get("exploring_starts"),
         passive_starts=cfg.get("passive_starts"),
+        reference_starts=_reference_starts(cfg, steps_done),
         use_time_feature=bool(cfg.get("time_feature")),
         action_map=action_map,
         vec_env=cfg.get("vec_env", "dummy"),
@@ -250,7 +266,9 @@ def _prepare(
             timesteps = meta["timesteps"]
         algo, seed, cfg = (meta[k] for k in ("algo", "seed", "hyperparams"))
         set_random_seed(seed)
-        venv, eval_env, eval_episodes = _train_and_eval_envs(cfg, seed, eval_episodes)
+        venv, eval_env, eval_episodes = _train_and_eval_envs(
+            cfg, seed, eval_episodes, state.steps if state is not None else 0
+        )
         model = _model(run_dir or Path("."), algo, seed, cfg, venv, state)
     except UsageError:
         raise

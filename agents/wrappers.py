@@ -84,7 +84,8 @@ class ExploringStarts(gym.Wrapper):
 
 
 class PassiveStarts(gym.Wrapper):
-    """Jump-v0 episodes that may start part-way into a passive sink from the squat.
+    """Jump-v0 (or AnkleJump-v0) episodes that may start part-way into a passive sink from the
+    squat (a relaxed fall from the lean).
 
     With probability ``fraction`` a reset is followed by ``k`` control steps with every
     excitation at zero, ``k`` uniform in ``1 .. round(max_time / dt)``; the agent's episode
@@ -96,7 +97,8 @@ class PassiveStarts(gym.Wrapper):
     rod): a counter-movement begins by letting go, and the first step of letting go from the
     squat is punished at once (H falls) while its pay-off comes a few hundred ms later, so
     small changes around "push at once" do not find it.  From a state that is already sinking
-    the question is only when and how hard to brake and push.  A prefix that ends the episode
+    the question is only when and how hard to brake and push.  The ankle-only jumper's optimum
+    likewise begins relaxed (Zajac, Wicke & Levine 1984).  A prefix that ends the episode
     (a collapse) is discarded and the episode starts in the squat.
 
     Scoring is unaffected: Pandy's jump height does not depend on the start, and evaluation
@@ -106,8 +108,10 @@ class PassiveStarts(gym.Wrapper):
 
     def __init__(self, env: gym.Env, fraction: float = 0.5, max_time: float = 0.2) -> None:
         super().__init__(env)
-        if not isinstance(env.unwrapped, JumpEnv):
-            raise TypeError("PassiveStarts needs a Jump-v0 env")
+        from envs.ankle.env import AnkleJumpEnv
+
+        if not isinstance(env.unwrapped, (JumpEnv, AnkleJumpEnv)):
+            raise TypeError("PassiveStarts needs a Jump-v0 or AnkleJump-v0 env")
         if not 0.0 <= float(fraction) <= 1.0:
             raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
         dt = float(env.unwrapped.dt)
@@ -130,6 +134,82 @@ class PassiveStarts(gym.Wrapper):
             if term or trunc:
                 return self.env.reset(options=options)
         return obs, dict(info, passive_steps=k)
+
+
+class ReferenceStarts(gym.Wrapper):
+    """Episodes that may start part-way along the shipped optimum: RL with demonstrations.
+
+    A reverse curriculum from one demonstration (Florensa et al. 2017, "Reverse curriculum
+    generation"; Salimans & Chen 2018, "Learning Montezuma's Revenge from a single
+    demonstration"): with probability ``fraction`` a reset is followed by ``k`` control steps
+    of the optimum's own excitations (``held_excitation`` of the shipped reference of the env's
+    posture or torque model, as ``optimal.env_replay`` replays it), and the agent's episode
+    begins in the state reached.  ``k`` is uniform in ``0 .. k_max``; ``k_max`` starts at the
+    optimum's last control step before lift-off and falls linearly to 0 over the first
+    ``anneal_steps`` agent steps of this env (``steps_done`` of them already taken, for a
+    resumed run), so late in training every episode starts at the true start.  The other
+    episodes start at the true start throughout.  Prefix steps are simulator calls, not agent
+    steps.  A prefix that ends the episode is discarded and the episode starts afresh.
+
+    Uses the optimum, so a run with it is not comparable with plain RL: the benchmark lists
+    its config as RL with demonstrations.  Scoring is unaffected (evaluation envs never have
+    this wrapper); draws are seeded from ``reset``'s seed, as :class:`PassiveStarts`.
+    """
+
+    def __init__(
+        self, env: gym.Env, fraction: float = 0.5, anneal_steps: int = 100_000, steps_done: int = 0
+    ) -> None:
+        super().__init__(env)
+        if not 0.0 <= float(fraction) <= 1.0:
+            raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
+        if int(anneal_steps) < 1:
+            raise ValueError(
+                f"anneal_steps must be a positive number of steps, got {anneal_steps!r}"
+            )
+        self.fraction, self.anneal_steps = float(fraction), int(anneal_steps)
+        self.steps = int(steps_done)
+        ref, dt = reference_of(env.unwrapped), float(env.unwrapped.dt)
+        n = math.floor(ref.lift_off_time / dt + 1e-9)  # control steps before lift-off
+        shape, dtype = env.action_space.shape, env.action_space.dtype
+        self.actions = [
+            np.asarray(ref.held_excitation(i * dt, dt), dtype=dtype).reshape(shape)
+            for i in range(n)
+        ]
+        self._rng = np.random.default_rng()
+
+    def max_prefix(self) -> int:
+        """The longest prefix (control steps) drawn at this point of training."""
+        left = max(0.0, 1.0 - self.steps / self.anneal_steps)
+        return round(len(self.actions) * left)
+
+    def step(self, action):
+        self.steps += 1
+        return self.env.step(action)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None:
+            self._rng = np.random.default_rng([int(seed), 0xDE30])
+        obs, info = self.env.reset(seed=seed, options=options)
+        if self._rng.random() >= self.fraction:
+            return obs, info
+        k = int(self._rng.integers(0, self.max_prefix() + 1))
+        for action in self.actions[:k]:
+            obs, _, term, trunc, info = self.env.step(action)
+            if term or trunc:
+                return self.env.reset(options=options)
+        return obs, dict(info, reference_steps=k)
+
+
+def reference_of(env: gym.Env):
+    """The shipped optimum of an unwrapped Jump-v0 (its posture) or AnkleJump-v0 (its model)."""
+    from envs.ankle.env import AnkleJumpEnv
+    from optimal.reference import load_reference
+
+    if isinstance(env, AnkleJumpEnv):
+        return load_reference("AnkleJump-v0", env.model)
+    if isinstance(env, JumpEnv) and not getattr(env, "LANDING", False):
+        return load_reference("Jump-v0", env.posture)
+    raise TypeError(f"ReferenceStarts needs a Jump-v0 or AnkleJump-v0 env, got {env!r}")
 
 
 class StartAngleCycle(gym.Wrapper):

@@ -13,6 +13,11 @@ script prints the discounted return of fixed policies:
 * Jump-v0: the shipped PPO and SAC models and the bang-bang reference (``optimal/reference``),
   each control step holding ``Reference.held_excitation`` as ``optimal.env_replay.replay`` does.
 
+With ``--runs RUN [RUN ...]`` it prints instead, for trained runs (best models) of Jump-v0 or
+AnkleJump-v0, each policy's discounted return under the run's own gamma beside the shipped
+optimum's from the same start: below the optimum's, the agent failed its own objective (an
+exploration failure); above it, its objective prefers what it found (a discount bias).
+
 Everything is deterministic; no training.
 """
 
@@ -102,8 +107,7 @@ def jump_table() -> None:
         + _gamma_header(5)
     )
     for name, rewards, info in rows:
-        # The dense rewards sum to H - H(start): their lowest partial sum is the countermovement.
-        depth = max(0.0, -float(np.min(np.cumsum(rewards))))
+        depth = _countermovement(rewards)
         cells = [
             f"{info['jump_height']:.4f}",
             f"{info['lift_off_time']:.3f}",
@@ -114,9 +118,74 @@ def jump_table() -> None:
         print(f"| {name} | " + " | ".join(cells) + " |")
 
 
-def main() -> None:
-    rod_table()
-    jump_table()
+def _countermovement(rewards: list[float]) -> float:
+    """The dense rewards sum to H - H(start): their lowest partial sum is the countermovement."""
+    return max(0.0, -float(np.min(np.cumsum(rewards))))
+
+
+def run_table(run_dirs: list[Path]) -> None:
+    """Each run's best policy against the shipped optimum, under the run's own gamma."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from agents.env_factory import evaluation_env
+    from agents.evaluate import load_agent
+    from agents.wrappers import reference_of
+
+    print(
+        "| run | config | gamma | jump height (m) | % of optimum | lift-off (s) | "
+        "countermovement (cm) | return, own gamma: policy | optimum | verdict |\n"
+        + "|---" * 10
+        + "|"
+    )
+    for run in run_dirs:
+        model, cfg, norm = load_agent(Path(run))
+        hp = cfg["hyperparams"]
+        gamma = float(hp.get("gamma", 0.99))
+
+        def policy(obs, model=model, norm=norm):
+            o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
+            return model.predict(o, deterministic=True)[0][0]
+
+        rp, info = _episode(evaluation_env(cfg), policy)
+        env = gym.make(cfg["env_id"], max_episode_steps=-1, **(hp.get("env_kwargs") or {}))
+        ref, dt, shape = reference_of(env.unwrapped), env.unwrapped.dt, env.action_space.shape
+        steps = iter(range(10**6))
+
+        def optimum(obs, ref=ref, dt=dt, shape=shape, steps=steps):
+            u = ref.held_excitation(next(steps) * dt, dt)
+            return np.asarray(u, np.float32).reshape(shape)
+
+        ro, _ = _episode(env, optimum)
+        dp, do = discounted(rp, gamma), discounted(ro, gamma)
+        verdict = "fails its own objective" if dp < do else "its objective prefers it"
+        lift = info.get("lift_off_time")
+        cells = [
+            Path(run).name,
+            cfg["config_name"],
+            f"{gamma:g}",
+            f"{info['height']:.4f}",
+            f"{100 * info['fraction_of_optimal']:.1f}",
+            f"{lift:.3f}" if lift is not None else "-",
+            f"{100 * _countermovement(rp):.1f} (optimum {100 * _countermovement(ro):.1f})",
+            f"{dp:.4f}",
+            f"{do:.4f}",
+            verdict,
+        ]
+        print("| " + " | ".join(cells) + " |")
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", nargs="+", type=Path, help="trained runs to compare with the optimum")
+    args = ap.parse_args(argv)
+    if args.runs:
+        run_table(args.runs)
+    else:
+        rod_table()
+        jump_table()
     print(f"\n(control step 0.01 s; machine: {platform.machine()}, {os.cpu_count()} cores)")
 
 

@@ -330,6 +330,21 @@ def test_a_rerun_of_a_seed_replaces_its_benchmark_record():
     assert len(replace_record(new, rec("RodJump-v0", 0, "d"))) == 3  # re-recording a run
 
 
+def test_a_sweep_started_again_skips_only_finished_recorded_runs(tmp_path):
+    from agents.benchmark import recorded
+
+    done, gone = tmp_path / "done", tmp_path / "gone"
+    done.mkdir()
+    (done / "train_log.yml").write_text("[]")
+    records = [
+        {"config": "Jump-v0", "algo": "ppo", "seed": 0, "run_dir": str(done)},
+        {"config": "Jump-v0", "algo": "ppo", "seed": 1, "run_dir": str(gone)},
+    ]
+    assert recorded(records, "Jump-v0", "ppo", 0)
+    assert not recorded(records, "Jump-v0", "ppo", 1)  # its run folder is not here
+    assert not recorded(records, "Jump-v0", "sac", 0)
+
+
 def test_unknown_config_raises():
     with pytest.raises(ValueError, match="no ppo hyperparameters"):
         load_config("ppo", "Nope-v0")

@@ -68,6 +68,54 @@ Jump-v0:
     log_std_init: -0.5
   env_kwargs: {}
 
+# Exploration remedy, no reference used: Jump-v0's settings, half the training episodes begin
+# part-way into a relaxed sink from the squat (agents.wrappers.PassiveStarts; docs/rl-jump.md).
+Jump-v0-passive-starts:
+  base_env: Jump-v0
+  n_timesteps: 800000     # as Jump-v0, to compare at the same budget
+  n_envs: 4
+  vec_env: dummy          # the start wrappers wrap single envs
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 256
+  gamma: 1.0
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: -0.5
+  # Up to 0.5 s relaxed: relaxed from the squat the jumper collapses at 0.89 s.
+  passive_starts: {fraction: 0.5, max_time: 0.5}
+  env_kwargs: {}
+
+# RL with demonstrations (uses the optimum): Jump-v0's settings, half the training episodes
+# start part-way along the shipped optimum, annealed to the true start (agents.wrappers).
+Jump-v0-reference-starts:
+  base_env: Jump-v0
+  n_timesteps: 800000     # as Jump-v0, to compare at the same budget
+  n_envs: 4
+  vec_env: dummy          # the start wrappers wrap single envs
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 256
+  gamma: 1.0
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: -0.5
+  # Annealed over the first 60 %: the last 320k steps start at the true start only.
+  reference_starts: {fraction: 0.5, anneal_timesteps: 480000}
+  env_kwargs: {}
+
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_ppo
   base_env: AnkleJump-v0
@@ -98,6 +146,24 @@ AnkleJump-v0-B:
 
 AnkleJump-v0-C:
   <<: *ankle_ppo
+  env_kwargs: {model: C}
+
+# Exploration remedy, no reference used: half the training episodes begin part-way into a
+# relaxed fall from the lean (agents.wrappers.PassiveStarts; docs/ankle-jump.md).
+AnkleJump-v0-A-passive-starts: &ankle_passive
+  <<: *ankle_ppo
+  n_timesteps: 300000     # the quick-push seeds had plateaued by 300k (docs/ankle-jump.md)
+  vec_env: dummy          # the start wrappers wrap single envs
+  # Up to 1 s relaxed: relaxed from the lean the jumper falls off its toes at 1.42-1.54 s.
+  passive_starts: {fraction: 0.5, max_time: 1.0}
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-passive-starts:
+  <<: *ankle_passive
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-passive-starts:
+  <<: *ankle_passive
   env_kwargs: {model: C}
 
 # The whole jump with landing: Jump-v0's settings, longer episodes (up to 300 steps).

@@ -1,0 +1,165 @@
+"""ReferenceStarts (agents.wrappers): training episodes that start part-way along the shipped
+optimum, the curriculum annealed to the true start."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import envs  # noqa: F401
+from agents.wrappers import ReferenceStarts
+from optimal.reference import load_reference
+
+
+def _finish_with_reference(env: ReferenceStarts, ref, start_step: int) -> dict:
+    """Step the optimum's excitations from control step ``start_step`` to the episode's end."""
+    dt, i = env.unwrapped.dt, start_step
+    while True:
+        action = np.asarray(ref.held_excitation(i * dt, dt), np.float32).reshape(
+            env.action_space.shape
+        )
+        _, _, term, trunc, info = env.step(action)
+        i += 1
+        if term or trunc:
+            return info
+
+
+@pytest.mark.parametrize(
+    "env_id, kwargs, ref_key",
+    [("Jump-v0", {}, "squat"), ("AnkleJump-v0", {"model": "C"}, "C")],
+)
+def test_a_prefix_finished_by_the_optimum_is_the_optimum(env_id, kwargs, ref_key):
+    """The state a prefix hands over is the optimum's own: finishing the episode with the
+    optimum's remaining excitations reaches its jump height, whatever the prefix length."""
+    ref = load_reference(env_id, ref_key)
+    env = ReferenceStarts(gym.make(env_id, **kwargs), fraction=1.0, anneal_steps=10**9)
+    plain = gym.make(env_id, **kwargs)
+    plain.reset(seed=0)
+    whole = _finish_with_reference(plain, ref, 0)["jump_height"]  # the replay from the start
+    lengths = set()
+    for seed in range(6):
+        _, info = env.reset(seed=seed)
+        k = info.get("reference_steps", 0)
+        lengths.add(k)
+        assert info["time"] == pytest.approx(k * env.unwrapped.dt)
+        assert _finish_with_reference(env, ref, k)["jump_height"] == pytest.approx(whole, abs=1e-9)
+    assert len(lengths) > 2  # the prefix length is drawn
+    assert whole > 0.99 * ref.jump_height
+
+
+def test_the_curriculum_anneals_to_the_true_start_and_resumes_where_it_was():
+    env = ReferenceStarts(gym.make("Jump-v0"), fraction=1.0, anneal_steps=100)
+    n = len(env.actions)
+    assert n == 67  # control steps of 10 ms before the optimum's lift-off at 0.6705 s
+    assert env.max_prefix() == n
+    squat, _ = gym.make("Jump-v0").reset(seed=0)
+    env.reset(seed=1)
+    for _ in range(50):
+        env.step(np.zeros(8, np.float32))
+    assert env.steps == 50 and env.max_prefix() == round(n * 0.5)
+    for _ in range(60):
+        _, _, term, trunc, _ = env.step(np.zeros(8, np.float32))
+        if term or trunc:
+            env.reset()
+    assert env.max_prefix() == 0
+    for _ in range(5):  # annealed: every episode starts at the true start
+        obs, info = env.reset()
+        assert info.get("reference_steps", 0) == 0
+        np.testing.assert_array_equal(obs, squat)
+    resumed = ReferenceStarts(gym.make("Jump-v0"), anneal_steps=100, steps_done=75)
+    assert resumed.max_prefix() == round(n * 0.25)
+
+
+def test_reference_starts_are_deterministic_and_keep_a_fraction_at_the_true_start():
+    def starts(seed, fraction=0.5):
+        env = ReferenceStarts(gym.make("Jump-v0"), fraction=fraction, anneal_steps=10**9)
+        out = [env.reset(seed=seed)] + [env.reset() for _ in range(29)]
+        return [(obs, info.get("reference_steps")) for obs, info in out]
+
+    a, b = starts(4), starts(4)
+    assert [k for _, k in a] == [k for _, k in b]
+    assert all(np.array_equal(o, o2) for (o, _), (o2, _) in zip(a, b, strict=True))
+    drawn = sum(k is not None for _, k in a)
+    assert 6 < drawn < 24  # fraction 0.5
+    assert all(k is None for _, k in starts(4, fraction=0.0))
+
+
+def test_reference_starts_reject_bad_input_by_name():
+    with pytest.raises(ValueError, match="fraction"):
+        ReferenceStarts(gym.make("Jump-v0"), fraction=1.5)
+    with pytest.raises(ValueError, match="anneal_steps"):
+        ReferenceStarts(gym.make("Jump-v0"), anneal_steps=0)
+    with pytest.raises(TypeError, match="Jump-v0 or AnkleJump-v0"):
+        ReferenceStarts(gym.make("RodJump-v0"))
+    with pytest.raises(TypeError):
+        ReferenceStarts(gym.make("JumpLand-v0"))  # its optimum is a multiphase one
+
+
+def test_a_config_with_bad_reference_starts_is_a_usage_error():
+    from agents.config import resolve_config
+
+    cfg, _ = resolve_config("Jump-v0-reference-starts", "ppo")
+    assert cfg["reference_starts"]["anneal_timesteps"] < cfg["n_timesteps"]
+    bad = [
+        {"fraction": 0.5},
+        {"fraction": 2, "anneal_timesteps": 10},
+        {"fraction": 0.5, "anneal_timesteps": 0},
+    ]
+    for spec in bad:
+        with pytest.raises(ValueError, match="reference_starts"):
+            resolve_config("Jump-v0", "ppo", overrides={"reference_starts": spec})
+    with pytest.raises(ValueError, match="native"):
+        resolve_config(
+            "Jump-v0",
+            "ppo",
+            overrides={"reference_starts": {"fraction": 0.5, "anneal_timesteps": 9}},
+        )
+
+
+def test_passive_starts_relax_the_ankle_jumper_from_its_lean():
+    from agents.wrappers import PassiveStarts
+
+    env = PassiveStarts(gym.make("AnkleJump-v0", model="B"), fraction=1.0, max_time=1.0)
+    lean, _ = gym.make("AnkleJump-v0", model="B").reset(seed=0)
+    for seed in range(3):
+        obs, info = env.reset(seed=seed)
+        k = info["passive_steps"]
+        assert 1 <= k <= 100 and info["time"] == pytest.approx(k * env.unwrapped.dt)
+        assert not np.array_equal(obs, lean)  # moved: fallen forward, relaxed
+
+
+def test_the_time_feature_counts_a_start_prefix():
+    """After a relaxed prefix of k steps the remaining time is 1 - k / episode steps."""
+    from agents.scoring import episode_steps, time_feature
+    from agents.wrappers import PassiveStarts
+
+    env = time_feature(PassiveStarts(gym.make("AnkleJump-v0", model="A"), 1.0, 1.0))
+    obs, info = env.reset(seed=2)
+    n = episode_steps(env)
+    assert obs[-1] == pytest.approx(1 - info["passive_steps"] / n)
+    obs, *_ = env.step(np.zeros(1, np.float32))
+    assert obs[-1] == pytest.approx(1 - (info["passive_steps"] + 1) / n)
+    plain = time_feature(gym.make("AnkleJump-v0", model="A"))
+    assert plain.reset(seed=2)[0][-1] == 1.0
+
+
+def test_the_diagnosis_compares_a_run_with_the_optimum_under_its_own_gamma(capsys):
+    """scripts/discount_bias.py --runs: the shipped AnkleJump-v0-C PPO (gamma 1) reaches
+    98.2 % of the optimum, so its return under its own gamma is below the optimum's."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location(
+        "discount_bias", root / "scripts/discount_bias.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.main(["--runs", str(root / "agents/pretrained/AnkleJump-v0-C-ppo")])
+    rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| ")]
+    row = rows[-1].split(" | ")
+    assert row[1] == "AnkleJump-v0-C" and row[2] == "1"
+    policy, optimum = float(row[7]), float(row[8])
+    assert policy < optimum < 1.05 * policy
+    assert row[9].startswith("fails its own objective")
