@@ -48,13 +48,20 @@ EXPORTED_CONFIGS = (
 # target is a fraction of the optimum *from each start*).
 START_ANGLE_GRID = 32
 
-# The targets of the RL baselines (% of the optimum; issue 6), drawn on the learning curves.
+# The targets of the RL baselines (% of the optimum, mean over seeds; issue 21), drawn on the
+# learning curves; a config's target is that of the longest name it begins with.
 TARGETS = {
-    "Jump-v0": 90.0,
+    "Jump-v0": 98.0,
     "RodJump-v0": 99.0,
-    "RodJump-v0-random-start": 97.0,
-    **{f"AnkleJump-v0-{m}": 98.0 for m in "ABC"},  # issue 17
+    "RodJump-v0-random-start": 99.5,
+    **{f"AnkleJump-v0-{m}": 99.0 for m in "ABC"},
 }
+
+
+def target_of(config: str) -> float | None:
+    """The target of a config (e.g. ``Jump-v0-passive-starts``: Jump-v0's), or None."""
+    keys = [k for k in TARGETS if config == k or config.startswith(k + "-")]
+    return TARGETS[max(keys, key=len)] if keys else None
 
 
 def replace_record(records: list[dict], rec: dict) -> list[dict]:
@@ -127,19 +134,24 @@ def plot_learning_curves(records: list[dict], path: Path) -> Path | None:
     recs = [r for r in records if r.get("learning_curve")]
     if not recs:
         return None
+    demo = {r["config"] for r in recs if r.get("uses_optimum")}
     configs = sorted({r["config"] for r in recs})
-    fig, axes = plt.subplots(1, len(configs), figsize=(5.2 * len(configs), 4.0), squeeze=False)
+    cols = min(4, len(configs))
+    rows = -(-len(configs) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.0 * rows), squeeze=False)
+    for ax in axes.flat[len(configs) :]:
+        ax.set_visible(False)
     colours = {"ppo": "tab:blue", "sac": "tab:red", "tqc": "tab:green", "crossq": "tab:purple"}
-    for ax, config in zip(axes[0], configs, strict=True):
+    for ax, config in zip(axes.flat, configs, strict=False):
         for r in sorted(
             (r for r in recs if r["config"] == config), key=lambda r: (r["algo"], r["seed"])
         ):
             c = r["learning_curve"]
-            key = (
-                "worst_fraction_of_optimal"
-                if "worst_fraction_of_optimal" in c
-                else "fraction_of_optimal"
+            # The worst validation start, where the evaluations had several starts.
+            several = "worst_fraction_of_optimal" in c and c["worst_fraction_of_optimal"] != c.get(
+                "fraction_of_optimal"
             )
+            key = "worst_fraction_of_optimal" if several else "fraction_of_optimal"
             ls = ("-", "--", ":")[r["seed"] % 3]
             label = f"{r['algo']} seed {r['seed']}" + (
                 " (worst start)" if key.startswith("worst") else ""
@@ -151,10 +163,10 @@ def plot_learning_curves(records: list[dict], path: Path) -> Path | None:
                 color=colours.get(r["algo"], "k"),
                 label=label,
             )
-        if config in TARGETS:
-            ax.axhline(TARGETS[config], color="k", lw=0.8, ls="-.", label="target")
+        if target_of(config) is not None:
+            ax.axhline(target_of(config), color="k", lw=0.8, ls="-.", label="target")
         ax.set_ylim(-10, 105)
-        ax.set_title(config)
+        ax.set_title(config + (" (uses the optimum)" if config in demo else ""))
         ax.set_xlabel("env steps (thousands)")
         ax.set_ylabel("evaluation, % of optimum")
         ax.grid(alpha=0.3)
@@ -190,6 +202,8 @@ def make_record(
         "fraction_of_optimal": ev["fraction_of_optimal_mean"],
         "fraction_of_optimal_min": ev["fraction_of_optimal_min"],
         "run_dir": str(run_dir),
+        # RL with demonstrations: training episodes started along the optimum (agents.wrappers).
+        "uses_optimum": bool(meta["hyperparams"].get("reference_starts")),
         "machine": machine,
         "learning_curve": learning_curve(run_dir),
     }
@@ -225,8 +239,8 @@ def table(records: list[dict]) -> str:
         groups.setdefault((r["algo"], r["config"]), []).append(r)
     lines = [
         "| algo | env (config) | seeds | env steps | wall time per run | height (m) | "
-        "% of optimum | worst episode % | machine |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "% of optimum | by seed | worst episode % | machine |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for (algo, config), rs in sorted(groups.items()):
         rs = sorted(rs, key=lambda r: r["seed"])
@@ -235,11 +249,14 @@ def table(records: list[dict]) -> str:
         steps = sorted({r["timesteps"] for r in rs})
         worst = [r["fraction_of_optimal_min"] for r in rs if "fraction_of_optimal_min" in r]
         worst_s = f"{100 * min(worst):.1f}" if len(worst) == len(rs) else "-"
+        name = config + (
+            " (RL with demonstrations)" if any(r.get("uses_optimum") for r in rs) else ""
+        )
         lines.append(
-            f"| {algo} | {config} | {', '.join(str(r['seed']) for r in rs)} | "
+            f"| {algo} | {name} | {', '.join(str(r['seed']) for r in rs)} | "
             f"{', '.join(map(str, steps))} | {np.mean([r['wall_time_s'] for r in rs]) / 60:.1f}"
             f" min | {h.mean():.4f} +- {h.std():.4f} | {f.mean():.1f} +- {f.std():.1f} | "
-            f"{worst_s} | {rs[0]['machine']} |"
+            f"{' / '.join(f'{x:.1f}' for x in f)} | {worst_s} | {rs[0]['machine']} |"
         )
     lines.append("")
     lines.append(
@@ -249,6 +266,8 @@ def table(records: list[dict]) -> str:
         "bang-bang reference (optimal/reference), mean +- std over seeds; worst "
         "episode: the lowest % of any evaluation episode of any seed. Random-start "
         f"runs are evaluated from {START_ANGLE_GRID} evenly spaced start angles. "
+        "RL with demonstrations: training episodes also started along the optimum's "
+        "trajectory (agents.wrappers.ReferenceStarts), so not plain RL. "
         "Generated by "
         "`python -m agents.benchmark`."
     )

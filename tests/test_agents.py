@@ -345,6 +345,15 @@ def test_a_sweep_started_again_skips_only_finished_recorded_runs(tmp_path):
     assert not recorded(records, "Jump-v0", "sac", 0)
 
 
+def test_a_remedy_config_has_its_base_config_target():
+    from agents.benchmark import target_of
+
+    assert target_of("Jump-v0-passive-starts") == target_of("Jump-v0") == 98.0
+    assert target_of("RodJump-v0-random-start") == 99.5
+    assert target_of("AnkleJump-v0-B-passive-starts") == 99.0
+    assert target_of("JumpLand-v0") is None
+
+
 def test_unknown_config_raises():
     with pytest.raises(ValueError, match="no ppo hyperparameters"):
         load_config("ppo", "Nope-v0")
