@@ -274,6 +274,17 @@ def table(records: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def export_name(record: dict) -> str | None:
+    """The pretrained folder a record competes for: ``<config>-<algo>`` of the exported config
+    its config is (or is a variant of), with ``-demonstrations`` if it used the optimum."""
+    config = record["config"]
+    keys = [k for k in EXPORTED_CONFIGS if config == k or config.startswith(k + "-")]
+    if not keys:
+        return None
+    suffix = "-demonstrations" if record.get("uses_optimum") else ""
+    return f"{max(keys, key=len)}-{record['algo']}{suffix}"
+
+
 def export_pretrained(
     records: list[dict],
     out: Path = Path("agents/pretrained"),
@@ -281,23 +292,25 @@ def export_pretrained(
     configs: tuple[str, ...] = EXPORTED_CONFIGS,
 ) -> list[Path]:
     """Copy the best run of each (config, algo) of ``configs`` (those of EXPORTED_CONFIGS)
-    into ``agents/pretrained/<config>-<algo>/``.
+    into ``agents/pretrained/<config>-<algo>/``: the best of the config and of its variants
+    (e.g. ``Jump-v0-passive-starts``), those that use the optimum (RL with demonstrations)
+    apart, in ``<config>-<algo>-demonstrations/``.
 
     The folder holds ``model.zip`` (the run's best model), ``vecnormalize.pkl``,
     ``config.yml`` and ``evaluation.json`` (the deterministic evaluation it reproduces).
     """
     import shutil
 
-    best: dict[tuple[str, str], dict] = {}
+    best: dict[str, dict] = {}
     for r in records:
-        if r["config"] not in EXPORTED_CONFIGS or r["config"] not in configs:
+        name = export_name(r)
+        if name is None or name.split("-" + r["algo"])[0] not in configs:
             continue
-        key = (r["config"], r["algo"])
-        if key not in best or r["fraction_of_optimal"] > best[key]["fraction_of_optimal"]:
-            best[key] = r
+        if name not in best or r["fraction_of_optimal"] > best[name]["fraction_of_optimal"]:
+            best[name] = r
     written = []
-    for (config, algo), r in sorted(best.items()):
-        src, dst = Path(r["run_dir"]), out / f"{config}-{algo}"
+    for name, r in sorted(best.items()):
+        src, dst = Path(r["run_dir"]), out / name
         dst.mkdir(parents=True, exist_ok=True)
         shutil.copy(src / "best_model.zip", dst / "model.zip")
         if (src / "vecnormalize.pkl").exists():

@@ -354,6 +354,19 @@ def test_a_remedy_config_has_its_base_config_target():
     assert target_of("JumpLand-v0") is None
 
 
+def test_variants_compete_for_their_config_s_pretrained_model_demonstrations_apart():
+    from agents.benchmark import export_name
+
+    def rec(config, algo="ppo", demo=False):
+        return {"config": config, "algo": algo, "uses_optimum": demo}
+
+    assert export_name(rec("Jump-v0-passive-starts")) == "Jump-v0-ppo"
+    assert export_name(rec("Jump-v0-reference-starts", demo=True)) == "Jump-v0-ppo-demonstrations"
+    assert export_name(rec("RodJump-v0-random-start", "sac")) == "RodJump-v0-random-start-sac"
+    assert export_name(rec("AnkleJump-v0-B-passive-starts")) == "AnkleJump-v0-B-ppo"
+    assert export_name(rec("Other-v0")) is None
+
+
 def test_unknown_config_raises():
     with pytest.raises(ValueError, match="no ppo hyperparameters"):
         load_config("ppo", "Nope-v0")
