@@ -163,3 +163,22 @@ def test_the_diagnosis_compares_a_run_with_the_optimum_under_its_own_gamma(capsy
     policy, optimum = float(row[7]), float(row[8])
     assert policy < optimum < 1.05 * policy
     assert row[9].startswith("fails its own objective")
+
+
+def test_the_seed_diagnosis_draws_a_run_against_the_optimum(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location(
+        "seed_diagnosis", root / "scripts/seed_diagnosis.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    run = root / "agents/pretrained/Jump-v0-ppo"
+    tr, opt = mod.policy_trace(run), mod.optimum_trace("squat")
+    assert tr["u"].shape == (len(tr["t"]) - 1, 8) and np.all((tr["u"] >= 0) & (tr["u"] <= 1))
+    assert opt["info"]["jump_height"] == pytest.approx(0.3767, abs=2e-4)  # the env replay
+    assert 100 * (opt["H"][0] - opt["H"].min()) == pytest.approx(14.3, abs=0.1)  # its sink
+    out = mod.draw([("shipped", tr)], opt, tmp_path / "d.png")
+    assert out.stat().st_size > 10_000

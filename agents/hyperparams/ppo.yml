@@ -92,6 +92,31 @@ Jump-v0-passive-starts:
   passive_starts: {fraction: 0.5, max_time: 0.5}
   env_kwargs: {}
 
+# Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
+# exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
+Jump-v0-gsde:
+  base_env: Jump-v0
+  n_timesteps: 800000     # as Jump-v0, to compare at the same budget
+  n_envs: 4
+  vec_env: native
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 256
+  gamma: 1.0
+  gae_lambda: 0.95
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true
+  use_sde: true
+  # One exploration function per rollout (256 steps, 3-5 episodes): a whole sink is coherent.
+  sde_sample_freq: -1
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: -2.0    # zoo's gSDE value (PPO, PyBullet envs)
+  env_kwargs: {}
+
 # RL with demonstrations (uses the optimum): Jump-v0's settings, half the training episodes
 # start part-way along the shipped optimum, annealed to the true start (agents.wrappers).
 Jump-v0-reference-starts:
