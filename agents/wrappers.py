@@ -129,11 +129,7 @@ class PassiveStarts(gym.Wrapper):
         if self._rng.random() >= self.fraction:
             return obs, info
         k = int(self._rng.integers(1, self.max_steps + 1))
-        for _ in range(k):
-            obs, _, term, trunc, info = self.env.step(self._relax)
-            if term or trunc:
-                return self.env.reset(options=options)
-        return obs, dict(info, passive_steps=k)
+        return run_prefix(self.env, obs, info, [self._relax] * k, options, "passive_steps")
 
 
 class ReferenceStarts(gym.Wrapper):
@@ -193,11 +189,7 @@ class ReferenceStarts(gym.Wrapper):
         if self._rng.random() >= self.fraction:
             return obs, info
         k = int(self._rng.integers(0, self.max_prefix() + 1))
-        for action in self.actions[:k]:
-            obs, _, term, trunc, info = self.env.step(action)
-            if term or trunc:
-                return self.env.reset(options=options)
-        return obs, dict(info, reference_steps=k)
+        return run_prefix(self.env, obs, info, self.actions[:k], options, "reference_steps")
 
 
 def reference_of(env: gym.Env):
@@ -210,6 +202,18 @@ def reference_of(env: gym.Env):
     if isinstance(env, JumpEnv) and not getattr(env, "LANDING", False):
         return load_reference("Jump-v0", env.posture)
     raise TypeError(f"ReferenceStarts needs a Jump-v0 or AnkleJump-v0 env, got {env!r}")
+
+
+def run_prefix(env: gym.Env, obs, info: dict, actions: list, options, key: str):
+    """(obs, info) after stepping ``actions`` from a reset whose (obs, info) are given: the
+    reset's info keys (the start: posture, lean, ...) overlaid with the last step's, and
+    ``key`` the number of steps.  A prefix that ends the episode gives a fresh reset."""
+    start = info
+    for action in actions:
+        obs, _, term, trunc, info = env.step(action)
+        if term or trunc:
+            return env.reset(options=options)
+    return obs, {**start, **info, key: len(actions)}
 
 
 class StartAngleCycle(gym.Wrapper):

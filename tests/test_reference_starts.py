@@ -131,14 +131,16 @@ def test_passive_starts_relax_the_ankle_jumper_from_its_lean():
 
 def test_the_time_feature_counts_a_start_prefix():
     """After a relaxed prefix of k steps the remaining time is 1 - k / episode steps."""
-    from agents.scoring import episode_steps, time_feature
+    from agents.scoring import agent_view, episode_steps, time_feature
     from agents.wrappers import PassiveStarts
 
-    env = time_feature(PassiveStarts(gym.make("AnkleJump-v0", model="A"), 1.0, 1.0))
+    # As in training: scored (the score reads the start's lean from the reset info).
+    env = agent_view(PassiveStarts(gym.make("AnkleJump-v0", model="A"), 1.0, 1.0), True)
     obs, info = env.reset(seed=2)
+    assert info["lean_deg"] == gym.make("AnkleJump-v0").reset(seed=0)[1]["lean_deg"]
     n = episode_steps(env)
     assert obs[-1] == pytest.approx(1 - info["passive_steps"] / n)
-    obs, *_ = env.step(np.zeros(1, np.float32))
+    obs, *_ = env.step(-np.ones(1, np.float32))  # relaxed, in the agent's [-1, 1]
     assert obs[-1] == pytest.approx(1 - (info["passive_steps"] + 1) / n)
     plain = time_feature(gym.make("AnkleJump-v0", model="A"))
     assert plain.reset(seed=2)[0][-1] == 1.0

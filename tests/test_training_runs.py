@@ -71,6 +71,29 @@ def test_evaluations_survive_a_kill_and_a_resume(tmp_path):
     assert (run / "best_model.json").exists()
 
 
+def test_a_killed_segment_s_time_up_to_its_checkpoint_counts_in_the_wall_time(tmp_path):
+    import os
+
+    from agents.train import SEGMENT_FILE
+
+    run = _run(tmp_path, 256, eval_freq=0, save_freq=128)
+    assert not (run / SEGMENT_FILE).exists()  # a finished segment leaves none
+    # Killed after its 128-step checkpoint, 40 s after it started: what the kill leaves.
+    for name in ("final_model.zip", "final_vecnormalize.pkl", "train_log.yml"):
+        (run / name).unlink(missing_ok=True)
+    for path in (run / "checkpoints").glob("*_256_steps.*"):
+        path.unlink()
+    checkpoint = next((run / "checkpoints").glob("model_128_steps.zip"))
+    start = checkpoint.stat().st_mtime - 40.0
+    (run / SEGMENT_FILE).write_text(yaml.safe_dump({"start_time": start, "interrupted_s": 0.0}))
+    os.utime(checkpoint, (start + 40.0, start + 40.0))
+    train("RodJump-v0", "ppo", 0, 256, tmp_path, progress=False, resume=run, eval_freq=0)
+    (record,) = yaml.safe_load((run / "train_log.yml").read_text())
+    assert record["interrupted_s"] == pytest.approx(40.0, abs=0.1)
+    assert record["wall_time_s"] > 40.0
+    assert not (run / SEGMENT_FILE).exists()
+
+
 def test_a_run_killed_before_its_first_checkpoint_says_it_starts_again(tmp_path, capsys):
     run = _run(tmp_path, 64, eval_freq=0)
     for path in [*(run / "checkpoints").glob("*"), run / "final_model.zip", run / "train_log.yml"]:
