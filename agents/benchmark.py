@@ -285,6 +285,14 @@ def export_name(record: dict) -> str | None:
     return f"{max(keys, key=len)}-{record['algo']}{suffix}"
 
 
+def shipped_fraction(model_dir: Path) -> float | None:
+    """The fraction of the optimum a shipped model scores (its evaluation.json), or None."""
+    path = Path(model_dir) / "evaluation.json"
+    if not path.exists():
+        return None
+    return json.loads(path.read_text()).get("fraction_of_optimal_mean")
+
+
 def export_pretrained(
     records: list[dict],
     out: Path = Path("agents/pretrained"),
@@ -294,7 +302,8 @@ def export_pretrained(
     """Copy the best run of each (config, algo) of ``configs`` (those of EXPORTED_CONFIGS)
     into ``agents/pretrained/<config>-<algo>/``: the best of the config and of its variants
     (e.g. ``Jump-v0-passive-starts``), those that use the optimum (RL with demonstrations)
-    apart, in ``<config>-<algo>-demonstrations/``.
+    apart, in ``<config>-<algo>-demonstrations/``.  A shipped model that scores at least as
+    much as the best record (e.g. one trained longer by hand) is kept.
 
     The folder holds ``model.zip`` (the run's best model), ``vecnormalize.pkl``,
     ``config.yml`` and ``evaluation.json`` (the deterministic evaluation it reproduces).
@@ -311,6 +320,11 @@ def export_pretrained(
     written = []
     for name, r in sorted(best.items()):
         src, dst = Path(r["run_dir"]), out / name
+        shipped = shipped_fraction(dst)
+        if shipped is not None and shipped >= r["fraction_of_optimal"]:
+            print(f"kept {dst}: it scores {shipped:.4f} of the optimum, the best record {src} "
+                  f"{r['fraction_of_optimal']:.4f}")  # fmt: skip
+            continue
         dst.mkdir(parents=True, exist_ok=True)
         shutil.copy(src / "best_model.zip", dst / "model.zip")
         if (src / "vecnormalize.pkl").exists():

@@ -367,6 +367,23 @@ def test_variants_compete_for_their_config_s_pretrained_model_demonstrations_apa
     assert export_name(rec("Other-v0")) is None
 
 
+def test_an_export_keeps_a_shipped_model_that_scores_at_least_the_best_record(tmp_path, capsys):
+    import json
+
+    from agents.benchmark import export_pretrained, shipped_fraction
+
+    (tmp_path / "Jump-v0-ppo").mkdir()
+    (tmp_path / "Jump-v0-ppo" / "evaluation.json").write_text(
+        json.dumps({"fraction_of_optimal_mean": 0.908})
+    )
+    assert shipped_fraction(tmp_path / "Jump-v0-ppo") == 0.908
+    assert shipped_fraction(tmp_path / "none") is None
+    rec = {"config": "Jump-v0-gsde", "algo": "ppo", "seed": 0, "fraction_of_optimal": 0.82,
+           "run_dir": str(tmp_path / "no-such-run")}  # fmt: skip
+    assert export_pretrained([rec], out=tmp_path) == []  # kept: nothing copied
+    assert "kept" in capsys.readouterr().out
+
+
 def test_unknown_config_raises():
     with pytest.raises(ValueError, match="no ppo hyperparameters"):
         load_config("ppo", "Nope-v0")
