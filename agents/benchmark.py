@@ -320,6 +320,9 @@ def export_pretrained(
     written = []
     for name, r in sorted(best.items()):
         src, dst = Path(r["run_dir"]), out / name
+        if not (src / "best_model.zip").exists():
+            print(f"kept {dst}: the best record's run {src} is not here")
+            continue
         shipped = shipped_fraction(dst)
         if shipped is not None and shipped >= r["fraction_of_optimal"]:
             print(f"kept {dst}: it scores {shipped:.4f} of the optimum, the best record {src} "
