@@ -1,7 +1,7 @@
 # PPO hyperparameters keyed by env id (rl-baselines3-zoo layout: agents/train.py reads these).
 # Values start from rl-baselines3-zoo's continuous-control PPO settings (hyperparams/ppo.yml,
 # e.g. Pendulum-v1 / BipedalWalker-v3), adapted to short, undiscounted episodes; changes are
-# commented. The runs behind the comments: docs/rl-jump.md, docs/rl-rod.md, docs/discounting.md.
+# commented. The runs behind the comments: docs/rl-jump.md, docs/rl-rod.md, docs/discounting.md, docs/rl-exploration.md.
 RodJump-v0:
   n_timesteps: 200000
   n_envs: 4
@@ -69,7 +69,7 @@ Jump-v0:
   env_kwargs: {}
 
 # Exploration remedy, no reference used: Jump-v0's settings, half the training episodes begin
-# part-way into a relaxed sink from the squat (agents.wrappers.PassiveStarts; docs/rl-jump.md).
+# part-way into a relaxed sink from the squat (agents.wrappers.PassiveStarts; docs/rl-exploration.md).
 Jump-v0-passive-starts:
   base_env: Jump-v0
   n_timesteps: 800000     # as Jump-v0, to compare at the same budget
@@ -174,7 +174,7 @@ AnkleJump-v0-C:
   env_kwargs: {model: C}
 
 # Exploration remedy, no reference used: half the training episodes begin part-way into a
-# relaxed fall from the lean (agents.wrappers.PassiveStarts; docs/ankle-jump.md).
+# relaxed fall from the lean (agents.wrappers.PassiveStarts; docs/rl-exploration.md).
 AnkleJump-v0-A-passive-starts: &ankle_passive
   <<: *ankle_ppo
   n_timesteps: 300000     # the quick-push seeds had plateaued by 300k (docs/ankle-jump.md)
