@@ -58,10 +58,17 @@ TARGETS = {
 }
 
 
+def base_config(config: str, names) -> str | None:
+    """The longest of ``names`` that ``config`` is or is a variant of (``Jump-v0-gsde``:
+    ``Jump-v0``; ``RodJump-v0-random-start``: itself, not ``RodJump-v0``), or None."""
+    keys = [k for k in names if config == k or config.startswith(k + "-")]
+    return max(keys, key=len) if keys else None
+
+
 def target_of(config: str) -> float | None:
     """The target of a config (e.g. ``Jump-v0-passive-starts``: Jump-v0's), or None."""
-    keys = [k for k in TARGETS if config == k or config.startswith(k + "-")]
-    return TARGETS[max(keys, key=len)] if keys else None
+    base = base_config(config, TARGETS)
+    return TARGETS[base] if base is not None else None
 
 
 def replace_record(records: list[dict], rec: dict) -> list[dict]:
@@ -277,12 +284,11 @@ def table(records: list[dict]) -> str:
 def export_name(record: dict) -> str | None:
     """The pretrained folder a record competes for: ``<config>-<algo>`` of the exported config
     its config is (or is a variant of), with ``-demonstrations`` if it used the optimum."""
-    config = record["config"]
-    keys = [k for k in EXPORTED_CONFIGS if config == k or config.startswith(k + "-")]
-    if not keys:
+    base = base_config(record["config"], EXPORTED_CONFIGS)
+    if base is None:
         return None
     suffix = "-demonstrations" if record.get("uses_optimum") else ""
-    return f"{max(keys, key=len)}-{record['algo']}{suffix}"
+    return f"{base}-{record['algo']}{suffix}"
 
 
 def shipped_fraction(model_dir: Path) -> float | None:
@@ -313,7 +319,7 @@ def export_pretrained(
     best: dict[str, dict] = {}
     for r in records:
         name = export_name(r)
-        if name is None or name.split("-" + r["algo"])[0] not in configs:
+        if name is None or base_config(r["config"], EXPORTED_CONFIGS) not in configs:
             continue
         if name not in best or r["fraction_of_optimal"] > best[name]["fraction_of_optimal"]:
             best[name] = r

@@ -149,7 +149,9 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     if cfg.get("action_map", "affine") not in ACTION_MAPS:
         raise ValueError(f"unknown action_map {cfg['action_map']!r}; known: {ACTION_MAPS}")
     _check_reference_starts(cfg.get("reference_starts"))
-    starts = [k for k in ("exploring_starts", "passive_starts", "reference_starts") if cfg.get(k)]
+    from agents.env_factory import START_WRAPPERS
+
+    starts = [k for k in START_WRAPPERS if cfg.get(k)]
     if cfg.get("vec_env") == "native" and starts:
         raise ValueError(f"vec_env 'native' takes no start wrappers; the config sets {starts}")
     _check_env(cfg["base_env"], cfg.get("env_kwargs") or {})

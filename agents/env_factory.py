@@ -54,6 +54,8 @@ def make_env(
 
 
 VEC_ENVS = ("dummy", "native")
+# make_env's keywords that wrap a single env (so not a native vector env's sub-envs).
+START_WRAPPERS = ("exploring_starts", "passive_starts", "reference_starts", "start_angle_cycle")
 
 
 def make_vec_env(
@@ -70,8 +72,7 @@ def make_vec_env(
 
         if not has_native_vector_env(env_id):
             raise ValueError(f"vec_env 'native': {env_id} has no native vector env")
-        names = ("exploring_starts", "passive_starts", "reference_starts", "start_angle_cycle")
-        starts = [k for k in names if wrappers.get(k)]
+        starts = [k for k in START_WRAPPERS if wrappers.get(k)]
         if starts:
             raise ValueError(f"vec_env 'native' takes no start wrappers; the config sets {starts}")
         return NativeVecEnv(

@@ -157,7 +157,7 @@ def _save_final(model, run_dir: Path, cfg: dict[str, Any], steps: int, wall: flo
         model.get_env().save(str(stats_path))
     keep_latest_replay_buffer(run_dir)
     segment = run_dir / SEGMENT_FILE
-    lost = yaml.safe_load(segment.read_text()).get("interrupted_s", 0.0) if segment.exists() else 0
+    lost = yaml.safe_load(segment.read_text())["interrupted_s"] if segment.exists() else 0.0
     with open(run_dir / "train_log.yml", "a") as fh:
         record = {
             "timesteps": n,
@@ -174,7 +174,7 @@ def _save_final(model, run_dir: Path, cfg: dict[str, Any], steps: int, wall: flo
 SEGMENT_FILE = "segment.yml"  # the segment in progress: its start, and killed ones before it
 
 
-def _start_segment(run_dir: Path, state, steps: int, t0: float) -> None:
+def _start_segment(run_dir: Path, state, t0: float) -> None:
     """Note a training segment's start.  A segment file left by a killed segment adds that
     segment's time up to the checkpoint this run resumes from (its later work is redone)."""
     path = run_dir / SEGMENT_FILE
@@ -182,8 +182,8 @@ def _start_segment(run_dir: Path, state, steps: int, t0: float) -> None:
     if path.exists() and state is not None:
         old = yaml.safe_load(path.read_text())
         done = max(0.0, state.model.stat().st_mtime - float(old["start_time"]))
-        lost = float(old.get("interrupted_s", 0.0)) + done
-    path.write_text(yaml.safe_dump({"start_time": t0, "start_steps": steps, "interrupted_s": lost}))
+        lost = float(old["interrupted_s"]) + done
+    path.write_text(yaml.safe_dump({"start_time": t0, "interrupted_s": lost}))
 
 
 def train(
@@ -233,7 +233,7 @@ def train(
     model, state = run["model"], run["state"]
     remaining = int(run["timesteps"]) - model.num_timesteps
     t0 = time.time()
-    _start_segment(run["run_dir"], state, int(model.num_timesteps), t0)
+    _start_segment(run["run_dir"], state, t0)
     model.learn(
         total_timesteps=remaining,
         callback=run["callbacks"],

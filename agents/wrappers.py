@@ -83,7 +83,47 @@ class ExploringStarts(gym.Wrapper):
         return self.env.reset(seed=seed, options=opts or None)
 
 
-class PassiveStarts(gym.Wrapper):
+class PrefixStarts(gym.Wrapper):
+    """Training episodes that may start after a prefix of control steps (the base of
+    :class:`PassiveStarts` and :class:`ReferenceStarts`).
+
+    With probability ``fraction`` a reset is followed by the actions of :meth:`prefix`, and the
+    agent's episode begins in the state reached; its info is the reset's (the start: posture,
+    lean, ...) overlaid with the last step's, with ``KEY`` the number of prefix steps.  A prefix
+    that ends the episode is discarded and the episode starts afresh.  Draws come from a
+    generator seeded from the ``seed`` given to ``reset`` (a stream apart from the env's, salted
+    by ``SALT``), so seeded runs stay deterministic.
+    """
+
+    KEY = "prefix_steps"
+    SALT = 0
+
+    def __init__(self, env: gym.Env, fraction: float) -> None:
+        super().__init__(env)
+        if not 0.0 <= float(fraction) <= 1.0:
+            raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
+        self.fraction = float(fraction)
+        self._rng = np.random.default_rng()
+
+    def prefix(self, info: dict[str, Any]) -> list:
+        """The actions to step before the agent's episode (``info``: the reset's)."""
+        raise NotImplementedError
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None:
+            self._rng = np.random.default_rng([int(seed), self.SALT])
+        obs, info = self.env.reset(seed=seed, options=options)
+        if self._rng.random() >= self.fraction:
+            return obs, info
+        actions, start = self.prefix(info), info
+        for action in actions:
+            obs, _, term, trunc, info = self.env.step(action)
+            if term or trunc:
+                return self.env.reset(options=options)
+        return obs, {**start, **info, self.KEY: len(actions)}
+
+
+class PassiveStarts(PrefixStarts):
     """Jump-v0 (or AnkleJump-v0) episodes that may start part-way into a passive sink from the
     squat (a relaxed fall from the lean).
 
@@ -106,33 +146,25 @@ class PassiveStarts(gym.Wrapper):
     to ``reset`` (a separate stream from the env's), so seeded runs stay deterministic.
     """
 
+    KEY, SALT = "passive_steps", 0x5EED
+
     def __init__(self, env: gym.Env, fraction: float = 0.5, max_time: float = 0.2) -> None:
-        super().__init__(env)
         from envs.ankle.env import AnkleJumpEnv
 
         if not isinstance(env.unwrapped, (JumpEnv, AnkleJumpEnv)):
             raise TypeError("PassiveStarts needs a Jump-v0 or AnkleJump-v0 env")
-        if not 0.0 <= float(fraction) <= 1.0:
-            raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
+        super().__init__(env, fraction)
         dt = float(env.unwrapped.dt)
         if not dt <= float(max_time) <= 1.0:
             raise ValueError(f"max_time must lie in [{dt}, 1] s, got {max_time!r}")
-        self.fraction = float(fraction)
         self.max_steps = round(float(max_time) / dt)
-        self._rng = np.random.default_rng()
         self._relax = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        if seed is not None:
-            self._rng = np.random.default_rng([int(seed), 0x5EED])
-        obs, info = self.env.reset(seed=seed, options=options)
-        if self._rng.random() >= self.fraction:
-            return obs, info
-        k = int(self._rng.integers(1, self.max_steps + 1))
-        return run_prefix(self.env, obs, info, [self._relax] * k, options, "passive_steps")
+    def prefix(self, info: dict[str, Any]) -> list:
+        return [self._relax] * int(self._rng.integers(1, self.max_steps + 1))
 
 
-class ReferenceStarts(gym.Wrapper):
+class ReferenceStarts(PrefixStarts):
     """Episodes that may start part-way along the shipped optimum: RL with demonstrations.
 
     A reverse curriculum from one demonstration (Florensa et al. 2017, "Reverse curriculum
@@ -152,26 +184,25 @@ class ReferenceStarts(gym.Wrapper):
     this wrapper); draws are seeded from ``reset``'s seed, as :class:`PassiveStarts`.
     """
 
+    KEY, SALT = "reference_steps", 0xDE30
+
     def __init__(
         self, env: gym.Env, fraction: float = 0.5, anneal_steps: int = 100_000, steps_done: int = 0
     ) -> None:
-        super().__init__(env)
-        if not 0.0 <= float(fraction) <= 1.0:
-            raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
+        self.ref = reference_of(env.unwrapped)
+        super().__init__(env, fraction)
         if int(anneal_steps) < 1:
             raise ValueError(
                 f"anneal_steps must be a positive number of steps, got {anneal_steps!r}"
             )
-        self.fraction, self.anneal_steps = float(fraction), int(anneal_steps)
-        self.steps = int(steps_done)
-        ref, dt = reference_of(env.unwrapped), float(env.unwrapped.dt)
-        n = math.floor(ref.lift_off_time / dt + 1e-9)  # control steps before lift-off
+        self.anneal_steps, self.steps = int(anneal_steps), int(steps_done)
+        dt = float(env.unwrapped.dt)
+        n = math.floor(self.ref.lift_off_time / dt + 1e-9)  # control steps before lift-off
         shape, dtype = env.action_space.shape, env.action_space.dtype
         self.actions = [
-            np.asarray(ref.held_excitation(i * dt, dt), dtype=dtype).reshape(shape)
+            np.asarray(self.ref.held_excitation(i * dt, dt), dtype=dtype).reshape(shape)
             for i in range(n)
         ]
-        self._rng = np.random.default_rng()
 
     def max_prefix(self) -> int:
         """The longest prefix (control steps) drawn at this point of training."""
@@ -182,14 +213,19 @@ class ReferenceStarts(gym.Wrapper):
         self.steps += 1
         return self.env.step(action)
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        if seed is not None:
-            self._rng = np.random.default_rng([int(seed), 0xDE30])
-        obs, info = self.env.reset(seed=seed, options=options)
-        if self._rng.random() >= self.fraction:
-            return obs, info
-        k = int(self._rng.integers(0, self.max_prefix() + 1))
-        return run_prefix(self.env, obs, info, self.actions[:k], options, "reference_steps")
+    def prefix(self, info: dict[str, Any]) -> list:
+        # The demonstration holds only from its own start: Jump-v0's posture, the ankle's lean.
+        start = {
+            "posture": getattr(self.ref, "posture", None),
+            "lean_deg": getattr(self.ref, "lean_deg", None),
+        }
+        for key, value in start.items():
+            if value is not None and info.get(key) != value:
+                raise ValueError(
+                    f"ReferenceStarts: the episode starts at {key}={info.get(key)!r}, "
+                    f"its optimum at {value!r}"
+                )
+        return self.actions[: int(self._rng.integers(0, self.max_prefix() + 1))]
 
 
 def reference_of(env: gym.Env):
@@ -199,21 +235,9 @@ def reference_of(env: gym.Env):
 
     if isinstance(env, AnkleJumpEnv):
         return load_reference("AnkleJump-v0", env.model)
-    if isinstance(env, JumpEnv) and not getattr(env, "LANDING", False):
+    if isinstance(env, JumpEnv) and not env.LANDING:
         return load_reference("Jump-v0", env.posture)
     raise TypeError(f"ReferenceStarts needs a Jump-v0 or AnkleJump-v0 env, got {env!r}")
-
-
-def run_prefix(env: gym.Env, obs, info: dict, actions: list, options, key: str):
-    """(obs, info) after stepping ``actions`` from a reset whose (obs, info) are given: the
-    reset's info keys (the start: posture, lean, ...) overlaid with the last step's, and
-    ``key`` the number of steps.  A prefix that ends the episode gives a fresh reset."""
-    start = info
-    for action in actions:
-        obs, _, term, trunc, info = env.step(action)
-        if term or trunc:
-            return env.reset(options=options)
-    return obs, {**start, **info, key: len(actions)}
 
 
 class StartAngleCycle(gym.Wrapper):

@@ -23,6 +23,7 @@ Everything is deterministic; no training.
 
 from __future__ import annotations
 
+import itertools
 import os
 import platform
 from pathlib import Path
@@ -123,6 +124,20 @@ def _countermovement(rewards: list[float]) -> float:
     return max(0.0, -float(np.min(np.cumsum(rewards))))
 
 
+def _reference_policy(env):
+    """The env's shipped optimum as a policy: its excitation held over each control step, the
+    steps counted from the first call (one episode)."""
+    from agents.wrappers import reference_of
+
+    ref, dt, shape = reference_of(env.unwrapped), env.unwrapped.dt, env.action_space.shape
+    steps = itertools.count()
+
+    def optimum(obs):
+        return np.asarray(ref.held_excitation(next(steps) * dt, dt), np.float32).reshape(shape)
+
+    return optimum
+
+
 def run_table(run_dirs: list[Path]) -> None:
     """Each run's best policy against the shipped optimum, under the run's own gamma."""
     import gymnasium as gym
@@ -130,7 +145,6 @@ def run_table(run_dirs: list[Path]) -> None:
     import envs  # noqa: F401
     from agents.env_factory import evaluation_env
     from agents.evaluate import load_agent
-    from agents.wrappers import reference_of
 
     print(
         "| run | config | gamma | jump height (m) | % of optimum | lift-off (s) | "
@@ -149,14 +163,7 @@ def run_table(run_dirs: list[Path]) -> None:
 
         rp, info = _episode(evaluation_env(cfg), policy)
         env = gym.make(cfg["env_id"], max_episode_steps=-1, **(hp.get("env_kwargs") or {}))
-        ref, dt, shape = reference_of(env.unwrapped), env.unwrapped.dt, env.action_space.shape
-        steps = iter(range(10**6))
-
-        def optimum(obs, ref=ref, dt=dt, shape=shape, steps=steps):
-            u = ref.held_excitation(next(steps) * dt, dt)
-            return np.asarray(u, np.float32).reshape(shape)
-
-        ro, _ = _episode(env, optimum)
+        ro, _ = _episode(env, _reference_policy(env))
         dp, do = discounted(rp, gamma), discounted(ro, gamma)
         verdict = "fails its own objective" if dp < do else "its objective prefers it"
         lift = info.get("lift_off_time")

@@ -94,6 +94,14 @@ def test_reference_starts_reject_bad_input_by_name():
         ReferenceStarts(gym.make("RodJump-v0"))
     with pytest.raises(TypeError):
         ReferenceStarts(gym.make("JumpLand-v0"))  # its optimum is a multiphase one
+    # The squat's optimum is no demonstration from another start.
+    with pytest.raises(ValueError, match="posture='deep'"):
+        ReferenceStarts(gym.make("Jump-v0"), fraction=1.0).reset(
+            seed=0, options={"posture": "deep"}
+        )
+    with pytest.raises(ValueError, match=r"lean_deg=3\.0"):
+        env = ReferenceStarts(gym.make("AnkleJump-v0", model="B"), fraction=1.0)
+        env.reset(seed=0, options={"lean_deg": 3.0})
 
 
 def test_a_config_with_bad_reference_starts_is_a_usage_error():
