@@ -50,7 +50,9 @@ RodJump-v0-random-start:
     start_angle_range: [0.0, 1.55]   # see ppo.yml
 
 Jump-v0:
-  n_timesteps: 300000
+  # The issue allows 300k; the earlier model's seeds were within 2.1 points of their 300k score
+  # at 150k (docs/rl-jump.md), and three seeds of 150k fit a session.
+  n_timesteps: 150000
   n_envs: 1
   vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
   policy: MlpPolicy
@@ -69,6 +71,7 @@ Jump-v0:
   normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
     net_arch: [128, 128]
+    optimizer_kwargs: {foreach: true}  # torch's multi-tensor Adam: ~18 % less time a step here
   env_kwargs: {}
 
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
