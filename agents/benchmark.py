@@ -36,6 +36,8 @@ from agents.train import train
 # The configurations whose best run of each algo is shipped in agents/pretrained/.
 EXPORTED_CONFIGS = (
     "Jump-v0",
+    "Jump-v0-preferred",  # other start postures: other tasks, each with its own optimum
+    "Jump-v0-deep",
     "JumpLand-v0",
     "RodJump-v0",
     "RodJump-v0-random-start",

@@ -351,6 +351,7 @@ def test_a_remedy_config_has_its_base_config_target():
     assert target_of("Jump-v0-passive-starts") == target_of("Jump-v0") == 98.0
     assert target_of("RodJump-v0-random-start") == 99.5
     assert target_of("AnkleJump-v0-B-passive-starts") == 99.0
+    assert target_of("Jump-v0-preferred") == 98.0
     assert target_of("JumpLand-v0") is None
 
 
@@ -364,6 +365,7 @@ def test_variants_compete_for_their_config_s_pretrained_model_demonstrations_apa
     assert export_name(rec("Jump-v0-reference-starts", demo=True)) == "Jump-v0-ppo-demonstrations"
     assert export_name(rec("RodJump-v0-random-start", "sac")) == "RodJump-v0-random-start-sac"
     assert export_name(rec("AnkleJump-v0-B-passive-starts")) == "AnkleJump-v0-B-ppo"
+    assert export_name(rec("Jump-v0-deep")) == "Jump-v0-deep-ppo"  # another task, not a variant
     assert export_name(rec("Other-v0")) is None
 
 

@@ -48,7 +48,7 @@ RodJump-v0-random-start:
     # Lowering first is optimal from all; above ~1.565 rad it takes longer than the 3 s limit.
     start_angle_range: [0.0, 1.55]
 
-Jump-v0:
+Jump-v0: &jump_ppo
   n_timesteps: 800000     # the target allows 2M
   n_envs: 4
   vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
@@ -67,6 +67,18 @@ Jump-v0:
     net_arch: [128, 128]
     log_std_init: -0.5
   env_kwargs: {}
+
+# Jump-v0's settings from the other two start postures of Domire & Challis (2007), each
+# scored against its own shipped optimum (optimal/reference/Jump-v0-<posture>.json).
+Jump-v0-preferred:
+  <<: *jump_ppo
+  base_env: Jump-v0
+  env_kwargs: {posture: preferred}
+
+Jump-v0-deep:
+  <<: *jump_ppo
+  base_env: Jump-v0
+  env_kwargs: {posture: deep}
 
 # Exploration remedy, no reference used: Jump-v0's settings, half the training episodes begin
 # part-way into a relaxed sink from the squat (agents.wrappers.PassiveStarts; docs/rl-exploration.md).
