@@ -229,15 +229,31 @@ class ReferenceStarts(PrefixStarts):
 
 
 def reference_of(env: gym.Env):
-    """The shipped optimum of an unwrapped Jump-v0 (its posture) or AnkleJump-v0 (its model)."""
+    """The shipped optimum of an unwrapped Jump-v0 (its posture) or AnkleJump-v0 (its model).
+
+    Raises ValueError if the env's physics step (or the ankle's plantarflexor) is not the one
+    the optimum was solved for: its excitations would replay another model's optimum."""
     from envs.ankle.env import AnkleJumpEnv
+    from envs.ankle.params import ZWL_ACTUATOR
     from optimal.reference import load_reference
 
     if isinstance(env, AnkleJumpEnv):
-        return load_reference("AnkleJump-v0", env.model)
-    if isinstance(env, JumpEnv) and not env.LANDING:
-        return load_reference("Jump-v0", env.posture)
-    raise TypeError(f"ReferenceStarts needs a Jump-v0 or AnkleJump-v0 env, got {env!r}")
+        ref = load_reference("AnkleJump-v0", env.model)
+        if env.actuator != ZWL_ACTUATOR:
+            raise ValueError(
+                f"ReferenceStarts: the optimum is solved for the default plantarflexor, "
+                f"the env has actuator={env.actuator!r}"
+            )
+    elif isinstance(env, JumpEnv) and not env.LANDING:
+        ref = load_reference("Jump-v0", env.posture)
+    else:
+        raise TypeError(f"ReferenceStarts needs a Jump-v0 or AnkleJump-v0 env, got {env!r}")
+    if env.physics_dt != ref.physics_dt:
+        raise ValueError(
+            f"ReferenceStarts: the optimum is solved at physics_dt={ref.physics_dt!r}, "
+            f"the env has physics_dt={env.physics_dt!r}"
+        )
+    return ref
 
 
 class StartAngleCycle(gym.Wrapper):

@@ -102,6 +102,13 @@ def test_reference_starts_reject_bad_input_by_name():
     with pytest.raises(ValueError, match=r"lean_deg=3\.0"):
         env = ReferenceStarts(gym.make("AnkleJump-v0", model="B"), fraction=1.0)
         env.reset(seed=0, options={"lean_deg": 3.0})
+    # Nor is it one for another model: another physics step, another plantarflexor.
+    with pytest.raises(ValueError, match=r"physics_dt=0\.0002"):
+        ReferenceStarts(gym.make("Jump-v0", physics_dt=0.0002))
+    from envs.ankle.params import AnkleActuator
+
+    with pytest.raises(ValueError, match="actuator=AnkleActuator"):
+        ReferenceStarts(gym.make("AnkleJump-v0", model="B", actuator=AnkleActuator(t0_scale=0.9)))
 
 
 def test_a_config_with_bad_reference_starts_is_a_usage_error():
