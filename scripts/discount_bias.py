@@ -13,8 +13,8 @@ script prints the discounted return of fixed policies:
 * Jump-v0: the shipped PPO and SAC models and the bang-bang reference (``optimal/reference``),
   each control step holding ``Reference.held_excitation`` as ``optimal.env_replay.replay`` does.
 
-With ``--runs RUN [RUN ...]`` it prints instead, for trained runs (best models) of Jump-v0 or
-AnkleJump-v0, each policy's discounted return under the run's own gamma beside the shipped
+With ``--runs RUN [RUN ...]`` it prints instead, for trained runs (best models) of Jump-v0,
+AnkleJump-v0 or RodJump-v0, each policy's discounted return under the run's own gamma beside the shipped
 optimum's from the same start: below the optimum's, the agent failed its own objective (an
 exploration failure); above it, its objective prefers what it found (a discount bias).
 
@@ -125,10 +125,16 @@ def _countermovement(rewards: list[float]) -> float:
 
 
 def _reference_policy(env):
-    """The env's shipped optimum as a policy: its excitation held over each control step, the
-    steps counted from the first call (one episode)."""
+    """The env's optimum as a policy: for RodJump-v0 the exact feedback policy
+    (``optimal.rod.OptimalRodPolicy``), otherwise the shipped optimum's excitation held over
+    each control step, the steps counted from the first call (one episode)."""
     from agents.wrappers import reference_of
+    from envs.rod.env import RodJumpEnv
+    from optimal.rod import OptimalRodPolicy
 
+    if isinstance(env.unwrapped, RodJumpEnv):
+        rod = OptimalRodPolicy(env.unwrapped.sim.params)
+        return lambda obs: np.array([rod(float(obs[0]), float(obs[1]))], dtype=np.float32)
     ref, dt, shape = reference_of(env.unwrapped), env.unwrapped.dt, env.action_space.shape
     steps = itertools.count()
 

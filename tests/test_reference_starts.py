@@ -161,9 +161,17 @@ def test_the_time_feature_counts_a_start_prefix():
     assert plain.reset(seed=2)[0][-1] == 1.0
 
 
-def test_the_diagnosis_compares_a_run_with_the_optimum_under_its_own_gamma(capsys):
+@pytest.mark.parametrize(
+    "model, config, gamma",
+    [("AnkleJump-v0-C-ppo", "AnkleJump-v0-C", "1"), ("RodJump-v0-sac", "RodJump-v0", "0.99")],
+)
+def test_the_diagnosis_compares_a_run_with_the_optimum_under_its_own_gamma(
+    capsys, model, config, gamma
+):
     """scripts/discount_bias.py --runs: the shipped AnkleJump-v0-C PPO (gamma 1) reaches
-    98.2 % of the optimum, so its return under its own gamma is below the optimum's."""
+    98.2 % of the optimum and the rod's SAC (gamma 0.99, from lying flat, where pushing at once
+    is optimal under any gamma) 99.1 %, so each one's return under its own gamma is below the
+    optimum's (the rod's: the exact feedback policy's)."""
     import importlib.util
     from pathlib import Path
 
@@ -173,10 +181,10 @@ def test_the_diagnosis_compares_a_run_with_the_optimum_under_its_own_gamma(capsy
     )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    mod.main(["--runs", str(root / "agents/pretrained/AnkleJump-v0-C-ppo")])
+    mod.main(["--runs", str(root / "agents/pretrained" / model)])
     rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| ")]
     row = rows[-1].split(" | ")
-    assert row[1] == "AnkleJump-v0-C" and row[2] == "1"
+    assert row[1] == config and row[2] == gamma
     policy, optimum = float(row[7]), float(row[8])
     assert policy < optimum < 1.05 * policy
     assert row[9].startswith("fails its own objective")
