@@ -1,11 +1,12 @@
 config_name: Jump-v0
 env_id: Jump-v0
 algo: sac
-seed: 0
-timesteps: 300000
+seed: 1
+timesteps: 150000
 hyperparams:
-  n_timesteps: 300000
+  n_timesteps: 150000
   n_envs: 1
+  vec_env: native
   policy: MlpPolicy
   learning_rate: 0.0003
   buffer_size: 300000
@@ -16,9 +17,7 @@ hyperparams:
   gradient_steps: 1
   learning_starts: 5000
   ent_coef: auto
-  replay_buffer_class: NStepReplayBuffer
-  replay_buffer_kwargs:
-    n_steps: 5
+  n_steps: 5
   normalize:
     norm_obs: true
     norm_reward: false
@@ -26,7 +25,14 @@ hyperparams:
     net_arch:
     - 128
     - 128
+    optimizer_kwargs:
+      foreach: true
+    use_sde: false
   env_kwargs: {}
   base_env: Jump-v0
-git_revision: 2496ad12db55ce05bd9d3a1ec65eb1a38f009c81 (dirty)
-command: python -m agents.train --env Jump-v0 --algo sac --seed 0 --timesteps 300000
+run:
+  eval_freq: 10000
+  eval_episodes: 5
+  save_freq: 10000
+git_revision: d1ddc4cbc7fe37af39611e0d2b104e8332247a1f (dirty)
+command: python -m agents.train --env Jump-v0 --algo sac --seed 1 --timesteps 150000

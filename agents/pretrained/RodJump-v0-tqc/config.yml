@@ -1,7 +1,7 @@
 config_name: RodJump-v0
 env_id: RodJump-v0
 algo: tqc
-seed: 1
+seed: 2
 timesteps: 30000
 hyperparams:
   n_timesteps: 30000
@@ -31,5 +31,5 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 777e74fcdea75e793211eabb8cb32203e917f391 (dirty)
-command: python -m agents.train --env RodJump-v0 --algo tqc --seed 1 --timesteps 30000
+git_revision: 9b763629160b6618774890f6d69ca70f515660e3 (dirty)
+command: python -m agents.train --env RodJump-v0 --algo tqc --seed 2 --timesteps 30000
