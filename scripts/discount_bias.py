@@ -14,9 +14,10 @@ script prints the discounted return of fixed policies:
   each control step holding ``Reference.held_excitation`` as ``optimal.env_replay.replay`` does.
 
 With ``--runs RUN [RUN ...]`` it prints instead, for trained runs (best models) of Jump-v0,
-AnkleJump-v0 or RodJump-v0, each policy's discounted return under the run's own gamma beside the shipped
-optimum's from the same start: below the optimum's, the agent failed its own objective (an
-exploration failure); above it, its objective prefers what it found (a discount bias).
+AnkleJump-v0 or RodJump-v0, each policy's discounted return under the run's own gamma beside
+the optimum's from the same start (the rod's: the exact feedback policy): below the
+optimum's, the agent failed its own objective (an exploration failure); above it, its
+objective prefers what it found (a discount bias).
 
 Everything is deterministic; no training.
 """
