@@ -1,9 +1,10 @@
-config_name: RodJump-v0
+config_name: RodJump-v0-short-warmup
 env_id: RodJump-v0
 algo: crossq
-seed: 1
+seed: 0
 timesteps: 30000
 hyperparams:
+  base_env: RodJump-v0
   n_timesteps: 30000
   n_envs: 1
   policy: MlpPolicy
@@ -27,13 +28,13 @@ hyperparams:
       qf:
       - 256
       - 256
+    renorm_warmup_steps: 5000
     use_sde: false
   env_kwargs: {}
-  base_env: RodJump-v0
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: d1ddc4cbc7fe37af39611e0d2b104e8332247a1f (dirty)
-command: python -m agents.train --env RodJump-v0 --algo crossq --seed 1 --timesteps
-  30000
+git_revision: 1600d2fe4a77c7fd720d31fc85186774d6496ad4 (dirty)
+command: python -m agents.train --env RodJump-v0-short-warmup --algo crossq --seed
+  0 --timesteps 30000
