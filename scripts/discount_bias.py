@@ -57,13 +57,9 @@ def _episode(env, policy, options=None) -> tuple[list[float], dict]:
 
 def rod_table() -> None:
     from envs.rod.env import RodJumpEnv
-    from optimal.rod import OptimalRodPolicy
 
     env = RodJumpEnv()
-    opt = OptimalRodPolicy(env.sim.params)
-
-    def optimal(obs):
-        return np.array([opt(float(obs[0]), float(obs[1]))], dtype=np.float32)
+    optimal = _reference_policy(env)
 
     def push(obs):
         return np.ones(1, dtype=np.float32)

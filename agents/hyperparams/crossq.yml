@@ -1,7 +1,7 @@
 # CrossQ hyperparameters keyed by env id (rl-baselines3-zoo layout; sb3-contrib's CrossQ:
 # batch-renormalised critics, no target network). Start: zoo's CrossQ settings (learning rate
 # 1e-3, policy_delay 3, the defaults) on this project's SAC budgets; changes commented.
-RodJump-v0:
+RodJump-v0: &rod_crossq
   n_timesteps: 30000      # as SAC's
   n_envs: 1
   policy: MlpPolicy
@@ -23,24 +23,11 @@ RodJump-v0:
 # RodJump-v0's settings with a 5k-pass batch-renorm warm-up: sb3-contrib's 100k (plain batch
 # normalisation until then) outlasts the whole 30k-step run (docs/rl-rod.md).
 RodJump-v0-short-warmup:
+  <<: *rod_crossq
   base_env: RodJump-v0
-  n_timesteps: 30000
-  n_envs: 1
-  policy: MlpPolicy
-  learning_rate: 1.0e-3
-  buffer_size: 100000
-  batch_size: 256
-  gamma: 0.99
-  train_freq: 1
-  gradient_steps: 1
-  learning_starts: 1000
-  ent_coef: auto
-  policy_delay: 3
-  normalize: {norm_obs: true, norm_reward: false}
   policy_kwargs:
     net_arch: {pi: [64, 64], qf: [256, 256]}
     renorm_warmup_steps: 5000  # the 5k-step batch-norm phase of the BatchRenorm paper
-  env_kwargs: {}
 
 Jump-v0:
   n_timesteps: 300000     # the issue's off-policy budget
