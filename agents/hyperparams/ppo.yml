@@ -80,6 +80,12 @@ Jump-v0-deep:
   base_env: Jump-v0
   env_kwargs: {posture: deep}
 
+# Jump-v0's settings at the issue's whole PPO budget: do the shallow sinks deepen with steps?
+Jump-v0-long:
+  <<: *jump_ppo
+  base_env: Jump-v0
+  n_timesteps: 2000000
+
 # Exploration remedy, no reference used: Jump-v0's settings, half the training episodes begin
 # part-way into a relaxed sink from the squat (agents.wrappers.PassiveStarts; docs/rl-exploration.md).
 Jump-v0-passive-starts:
