@@ -171,12 +171,14 @@ def plot_learning_curves(records: list[dict], path: Path) -> Path | None:
                 ls=ls,
                 color=colours.get(r["algo"], "k"),
                 label=label,
+                marker="." if len(c["timesteps"]) < 10 else None,
             )
         if target_of(config) is not None:
             ax.axhline(target_of(config), color="k", lw=0.8, ls="-.", label="target")
         ax.set_ylim(-10, 105)
+        ax.set_xscale("log")  # off-policy budgets are 7-60x shorter than PPO's
         ax.set_title(config + (" (uses the optimum)" if config in demo else ""))
-        ax.set_xlabel("env steps (thousands)")
+        ax.set_xlabel("env steps (thousands, log scale)")
         ax.set_ylabel("evaluation, % of optimum")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="lower right")
@@ -185,7 +187,7 @@ def plot_learning_curves(records: list[dict], path: Path) -> Path | None:
         "training; agents.benchmark)",
         fontsize=10,
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.98))  # room for the suptitle
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path

@@ -110,6 +110,16 @@ Jump-v0-passive-starts:
   passive_starts: {fraction: 0.5, max_time: 0.5}
   env_kwargs: {}
 
+# Exploration remedy, no reference used: Jump-v0's settings, exploring wider from the start
+# (std 1, not 0.61) and kept wide by an entropy bonus, as the random-start rod's PPO needed.
+Jump-v0-entropy:
+  <<: *jump_ppo
+  base_env: Jump-v0
+  ent_coef: 0.01          # the random-start rod's: with 0 its seeds stayed on pushing at once
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: 0.0
+
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
 Jump-v0-gsde:
