@@ -1,11 +1,12 @@
-config_name: Jump-v0
+config_name: Jump-v0-long
 env_id: Jump-v0
 algo: ppo
-seed: 0
-timesteps: 1400000
+seed: 2
+timesteps: 2000000
 hyperparams:
-  n_timesteps: 800000
+  n_timesteps: 2000000
   n_envs: 4
+  vec_env: native
   policy: MlpPolicy
   n_steps: 256
   batch_size: 256
@@ -27,5 +28,6 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: b3188266162dd53bfaeba2fe9ba1df6632693968 (dirty)
-command: python -m agents.train --env Jump-v0 --algo ppo --seed 0 --timesteps 800000
+git_revision: 2d94594ca01114db5741b90ad429eca7ef70aa47 (dirty)
+command: python -m agents.train --env Jump-v0-long --algo ppo --seed 2 --timesteps
+  2000000

@@ -1,7 +1,7 @@
 config_name: Jump-v0-preferred
 env_id: Jump-v0
 algo: ppo
-seed: 0
+seed: 1
 timesteps: 800000
 hyperparams:
   n_timesteps: 800000
@@ -29,6 +29,6 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 32831f9f53e7f7166f74d24a3ed825135bef853d
-command: python -m agents.train --env Jump-v0-preferred --algo ppo --seed 0 --timesteps
+git_revision: 43d2af51d7dc58f4fbc290057f5c368d86dbc315
+command: python -m agents.train --env Jump-v0-preferred --algo ppo --seed 1 --timesteps
   800000

@@ -1,10 +1,9 @@
 config_name: RodJump-v0-short-warmup
 env_id: RodJump-v0
 algo: crossq
-seed: 0
+seed: 1
 timesteps: 30000
 hyperparams:
-  base_env: RodJump-v0
   n_timesteps: 30000
   n_envs: 1
   policy: MlpPolicy
@@ -31,10 +30,11 @@ hyperparams:
     renorm_warmup_steps: 5000
     use_sde: false
   env_kwargs: {}
+  base_env: RodJump-v0
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 1600d2fe4a77c7fd720d31fc85186774d6496ad4 (dirty)
+git_revision: 43d2af51d7dc58f4fbc290057f5c368d86dbc315
 command: python -m agents.train --env RodJump-v0-short-warmup --algo crossq --seed
-  0 --timesteps 30000
+  1 --timesteps 30000

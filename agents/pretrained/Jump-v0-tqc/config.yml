@@ -1,0 +1,39 @@
+config_name: Jump-v0
+env_id: Jump-v0
+algo: tqc
+seed: 0
+timesteps: 150000
+hyperparams:
+  n_timesteps: 150000
+  n_envs: 1
+  vec_env: native
+  policy: MlpPolicy
+  learning_rate: 0.0003
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 2
+  gradient_steps: 1
+  learning_starts: 5000
+  ent_coef: auto
+  top_quantiles_to_drop_per_net: 2
+  n_steps: 5
+  normalize:
+    norm_obs: true
+    norm_reward: false
+  policy_kwargs:
+    net_arch:
+    - 128
+    - 128
+    optimizer_kwargs:
+      foreach: true
+    use_sde: false
+  env_kwargs: {}
+  base_env: Jump-v0
+run:
+  eval_freq: 10000
+  eval_episodes: 5
+  save_freq: 10000
+git_revision: 43d2af51d7dc58f4fbc290057f5c368d86dbc315 (dirty)
+command: python -m agents.train --env Jump-v0 --algo tqc --seed 0 --timesteps 150000
