@@ -1,10 +1,10 @@
-config_name: Jump-v0-long
+config_name: Jump-v0-entropy
 env_id: Jump-v0
 algo: ppo
-seed: 2
+seed: 0
 timesteps: 2000000
 hyperparams:
-  n_timesteps: 2000000
+  n_timesteps: 800000
   n_envs: 4
   vec_env: native
   policy: MlpPolicy
@@ -13,7 +13,7 @@ hyperparams:
   gamma: 1.0
   gae_lambda: 0.95
   n_epochs: 10
-  ent_coef: 0.0
+  ent_coef: 0.01
   learning_rate: 0.0003
   clip_range: 0.2
   normalize: true
@@ -21,7 +21,7 @@ hyperparams:
     net_arch:
     - 128
     - 128
-    log_std_init: -0.5
+    log_std_init: 0.0
   env_kwargs: {}
   base_env: Jump-v0
 run:
@@ -29,5 +29,5 @@ run:
   eval_episodes: 5
   save_freq: 10000
 git_revision: 2d94594ca01114db5741b90ad429eca7ef70aa47 (dirty)
-command: python -m agents.train --env Jump-v0-long --algo ppo --seed 2 --timesteps
-  2000000
+command: python -m agents.train --env Jump-v0-entropy --algo ppo --seed 0 --timesteps
+  800000
