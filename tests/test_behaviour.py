@@ -1,8 +1,12 @@
-"""Behaviour pinned bit for bit: the shipped references and one policy episode per env.
+"""Behaviour pinned: the shipped references and one policy episode per env.
 
 The fixture ``tests/fixtures/behaviour.npz`` was recorded by ``scripts/record_behaviour.py``.
 A refactoring must leave every sample unchanged; a change of the model that is meant to change
-behaviour re-records the fixture in the same commit.
+behaviour re-records the fixture in the same commit.  Samples are compared to 1e-9: numba
+compiles for the host CPU, and across CPUs the last bits differ (measured on an AMD EPYC
+against the recording machine: at most 1e-13 relative in the reference replays, 4e-12
+absolute in a policy episode).  On one machine the same actions give the same trajectory bit
+for bit (the determinism tests).
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = np.load(ROOT / "tests/fixtures/behaviour.npz")
+ACROSS_CPUS = {"rtol": 1e-9, "atol": 1e-9}  # see the module docstring
 
 import sys  # noqa: E402
 
@@ -34,14 +39,15 @@ def replayed():
 
 
 @pytest.mark.parametrize("posture", POSTURES)
-def test_reference_replay_is_unchanged_bit_for_bit(replayed, posture):
+def test_reference_replay_is_unchanged(replayed, posture):
     for name in TRAJECTORY_ARRAYS + TRAJECTORY_SCALARS:
         key = f"{posture}/{name}"
-        np.testing.assert_array_equal(replayed[key], FIXTURE[key], err_msg=key, strict=True)
+        assert np.shape(replayed[key]) == FIXTURE[key].shape, key
+        np.testing.assert_allclose(replayed[key], FIXTURE[key], err_msg=key, **ACROSS_CPUS)
 
 
 @pytest.mark.parametrize("env_id", sorted(POLICIES))
-def test_policy_episode_is_unchanged_bit_for_bit(env_id):
+def test_policy_episode_is_unchanged(env_id):
     pytest.importorskip("stable_baselines3")
     from agents.env_factory import evaluation_env
     from agents.evaluate import load_agent
@@ -55,8 +61,10 @@ def test_policy_episode_is_unchanged_bit_for_bit(env_id):
         observations.append(obs)
         rewards.append(reward)
         ends.append((term, trunc))
-    np.testing.assert_array_equal(np.array(observations), FIXTURE[f"{env_id}/observations"])
-    np.testing.assert_array_equal(np.array(rewards), FIXTURE[f"{env_id}/rewards"])
+    np.testing.assert_allclose(
+        np.array(observations), FIXTURE[f"{env_id}/observations"], **ACROSS_CPUS
+    )
+    np.testing.assert_allclose(np.array(rewards), FIXTURE[f"{env_id}/rewards"], **ACROSS_CPUS)
     np.testing.assert_array_equal(np.array(ends), FIXTURE[f"{env_id}/ends"])
     # The policy still picks those actions (network arithmetic may differ in the last bits
     # between CPUs, hence a tolerance here and only here).

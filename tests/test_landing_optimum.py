@@ -18,16 +18,25 @@ def ref():
     return landing_reference.load_landing_reference()
 
 
-def test_the_shipped_optimum_replays_its_figures_bit_for_bit(ref):
-    assert landing_reference.replay(ref) == ref.figures
+def test_the_shipped_optimum_replays_its_figures(ref):
+    # To 1e-9, not bit for bit: across CPUs numba's host-compiled code differs in the last bits
+    # (measured on an AMD EPYC: 1e-14 relative; tests/test_behaviour.py).
+    replayed = landing_reference.replay(ref)
+    assert replayed.keys() == ref.figures.keys()
+    for key, value in ref.figures.items():
+        if isinstance(value, float):
+            assert replayed[key] == pytest.approx(value, rel=1e-9), key
+        else:
+            assert replayed[key] == value, key
     assert ref.figures["end"] == "rest"
     assert ref.figures["score"] == ref.figures["return"] > 0.0
 
 
 def test_the_shipped_nodes_are_the_feedback_laws_samples(ref):
     out = landing_search.episode(np.asarray(ref.z))
-    np.testing.assert_array_equal(out["x"], ref.x)
-    assert out["score"] == ref.figures["score"]
+    # Across CPUs to 1e-8 (measured on an AMD EPYC: 1.4e-10 relative, 1.6e-11 absolute).
+    np.testing.assert_allclose(out["x"], ref.x, rtol=1e-8, atol=1e-9)
+    assert out["score"] == pytest.approx(ref.figures["score"], rel=1e-9)
 
 
 def test_the_findings_are_what_the_optimum_does(ref):
