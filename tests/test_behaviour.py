@@ -6,7 +6,7 @@ behaviour re-records the fixture in the same commit.  Samples are compared to 1e
 compiles for the host CPU, and across CPUs the last bits differ (measured on an AMD EPYC
 against the recording machine: at most 1e-13 relative in the reference replays, 4e-12
 absolute in a policy episode).  On one machine the same actions give the same trajectory bit
-for bit (the determinism tests).
+for bit (``tests/test_env_contract.py::test_same_seed_and_actions_are_bit_identical``).
 """
 
 from __future__ import annotations
