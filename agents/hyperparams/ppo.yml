@@ -219,6 +219,42 @@ AnkleJump-v0-C-passive-starts:
   <<: *ankle_passive
   env_kwargs: {model: C}
 
+# Exploration remedy, no reference used: the shipped config exploring wider from the start
+# (std 1, not 0.61) and kept wide by an entropy bonus, as Jump-v0-entropy.
+AnkleJump-v0-A-entropy: &ankle_entropy
+  <<: *ankle_ppo
+  # The shipped models clip 68-94 % of their samples to u = 0 or 1: little exploration is left.
+  ent_coef: 0.01
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: 0.0
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-entropy:
+  <<: *ankle_entropy
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-entropy:
+  <<: *ankle_entropy
+  env_kwargs: {model: C}
+
+# RL with demonstrations (uses the optimum): the shipped config, half the training episodes
+# start part-way along the model's shipped optimum, annealed to the true start (agents.wrappers).
+AnkleJump-v0-A-reference-starts: &ankle_reference
+  <<: *ankle_ppo
+  vec_env: dummy          # the start wrappers wrap single envs
+  # Annealed over the first 60 %, as Jump-v0-reference-starts: the last 240k start at the start.
+  reference_starts: {fraction: 0.5, anneal_timesteps: 360000}
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-reference-starts:
+  <<: *ankle_reference
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-reference-starts:
+  <<: *ankle_reference
+  env_kwargs: {model: C}
+
 # The whole jump with landing: Jump-v0's settings, longer episodes (up to 300 steps).
 JumpLand-v0:
   n_timesteps: 1000000    # ~40 min here beside the landing searches (the issue sets no budget)

@@ -97,7 +97,8 @@ AnkleJump-v0-A: &ankle_sac
   # From 1 (SB3's auto start) the entropy swamped the ~1e-4 m per-step rewards for 70k steps.
   ent_coef: auto_0.01
   n_steps: 5              # 5-step returns, as Jump-v0's SAC: ~200-step undiscounted episodes
-  normalize: {norm_obs: true, norm_reward: false}
+  # Rewards scaled by their returns' spread: raw, the ~1e-4 m a step stayed at 5 % for 70k steps.
+  normalize: {norm_obs: true, norm_reward: true}
   policy_kwargs:
     net_arch: [64, 64]
   env_kwargs: {model: A}
