@@ -1,13 +1,14 @@
-"""Several trained Jump-v0 runs against the shipped optimum, muscle by muscle: the diagnosis
-figure for a target missed (issue 21: best and worst seed).
+"""Several trained Jump-v0 or AnkleJump-v0 runs against the shipped optimum, muscle by muscle:
+the diagnosis figure for a target missed (issue 21: best and worst seed).
 
     python scripts/seed_diagnosis.py RUN [RUN ...] --labels best worst --out FIG.png
 
 Each run's best model acts deterministically from the true start.  The figure has one panel
 per muscle (the policy's excitation per control step over the optimum's, cf. Pandy et al.
-1990 Fig. 8) and a last panel with the height function H = y_com + max(v_y, 0)^2 / 2g, whose
-fall below its start value is the countermovement.  The runs' returns under their own gamma
-against the optimum's: ``python scripts/discount_bias.py --runs RUN ...``.
+1990 Fig. 8; AnkleJump-v0 has one, the plantarflexor's) and a last panel with the height
+function H = y_com + max(v_y, 0)^2 / 2g, whose fall below its start value is the
+countermovement.  The runs' returns under their own gamma against the optimum's:
+``python scripts/discount_bias.py --runs RUN ...``.
 """
 
 from __future__ import annotations
@@ -42,17 +43,24 @@ def policy_trace(run: Path) -> dict:
     return {"t": np.array(t), "u": np.array(u), "H": np.array(h), "info": info, "cfg": cfg}
 
 
-def optimum_trace(posture: str) -> dict:
-    """The same for the shipped optimum replayed through the env (optimal.env_replay)."""
+def optimum_trace(cfg: dict) -> dict:
+    """The same for the shipped optimum of a run's start (Jump-v0's posture, AnkleJump-v0's
+    torque model) replayed through the env (optimal.env_replay)."""
+    from envs.ankle.env import AnkleJumpEnv
     from envs.jumper.env import JumpEnv
     from optimal.reference import load_reference
 
-    ref = load_reference("Jump-v0", posture)
-    env = JumpEnv(posture=posture)
+    kwargs = cfg["hyperparams"].get("env_kwargs") or {}
+    if cfg["env_id"] == "AnkleJump-v0":
+        model = kwargs.get("model", "C")
+        ref, env = load_reference("AnkleJump-v0", model), AnkleJumpEnv(model=model)
+    else:
+        posture = kwargs.get("posture", "squat")
+        ref, env = load_reference("Jump-v0", posture), JumpEnv(posture=posture)
     _, info = env.reset(seed=0)
     t, u, h = [0.0], [], [info["height_function"]]
     while True:
-        u.append(ref.held_excitation(t[-1], env.dt))
+        u.append(np.atleast_1d(ref.held_excitation(t[-1], env.dt)))
         _, _, term, trunc, info = env.step(u[-1])
         t.append(info["time"])
         h.append(info["height_function"])
@@ -69,21 +77,23 @@ def draw(traces: list[tuple[str, dict]], optimum: dict, out: Path) -> Path:
 
     from envs.jumper.muscle_params import MUSCLES
 
-    fig, ax = plt.subplots(9, 1, figsize=(7.5, 12), sharex=True)
-    for m, name in enumerate(MUSCLES):
+    muscles = MUSCLES if optimum["u"].shape[1] == len(MUSCLES) else ("calf",)
+    n = len(muscles)
+    fig, ax = plt.subplots(n + 1, 1, figsize=(7.5, 1.33 * (n + 1) + 0.7), sharex=True)
+    for m, name in enumerate(muscles):
         ax[m].fill_between(optimum["t"][:-1], 0, optimum["u"][:, m], step="post", color="0.8")
         for i, (_, tr) in enumerate(traces):
             ax[m].step(tr["t"][:-1], tr["u"][:, m], where="post", color=f"C{i + 1}", lw=1.2)
         ax[m].set_ylim(-0.05, 1.05)
         ax[m].set_ylabel(name, rotation=0, ha="right")
-    ax[8].plot(optimum["t"], 100 * (optimum["H"] - optimum["H"][0]), "k:", lw=2, label="optimum")
+    ax[n].plot(optimum["t"], 100 * (optimum["H"] - optimum["H"][0]), "k:", lw=2, label="optimum")
     for i, (label, tr) in enumerate(traces):
         info = tr["info"]
         text = f"{label}: {100 * info['fraction_of_optimal']:.1f} %, lift-off "
         text += f"{info['lift_off_time']:.2f} s" if info.get("lift_off_time") else "-"
-        ax[8].plot(tr["t"], 100 * (tr["H"] - tr["H"][0]), color=f"C{i + 1}", label=text)
-    ax[8].set_ylabel("H - H0 (cm)")
-    ax[8].legend(fontsize=7)
+        ax[n].plot(tr["t"], 100 * (tr["H"] - tr["H"][0]), color=f"C{i + 1}", label=text)
+    ax[n].set_ylabel("H - H0 (cm)")
+    ax[n].legend(fontsize=7)
     ax[-1].set_xlabel("time (s)")
     fig.suptitle("Excitations against the optimum's (grey), by muscle; last: the height function")
     fig.tight_layout()
@@ -103,11 +113,12 @@ def main(argv: list[str] | None = None) -> None:
     if len(labels) != len(args.runs):
         raise SystemExit(f"--labels: {len(labels)} labels for {len(args.runs)} runs")
     traces = [(lab, policy_trace(run)) for lab, run in zip(labels, args.runs, strict=True)]
-    postures = {(tr["cfg"]["hyperparams"].get("env_kwargs") or {}).get("posture", "squat")
-                for _, tr in traces}  # fmt: skip
-    if len(postures) != 1 or traces[0][1]["cfg"]["env_id"] != "Jump-v0":
-        raise SystemExit("seed_diagnosis compares Jump-v0 runs from one start posture")
-    print(draw(traces, optimum_trace(postures.pop()), args.out))
+    starts = {(tr["cfg"]["env_id"], repr(tr["cfg"]["hyperparams"].get("env_kwargs") or {}))
+              for _, tr in traces}  # fmt: skip
+    env_id = traces[0][1]["cfg"]["env_id"]
+    if len(starts) != 1 or env_id not in ("Jump-v0", "AnkleJump-v0"):
+        raise SystemExit("seed_diagnosis compares Jump-v0 or AnkleJump-v0 runs of one env_kwargs")
+    print(draw(traces, optimum_trace(traces[0][1]["cfg"]), args.out))
 
 
 if __name__ == "__main__":

@@ -201,9 +201,32 @@ def test_the_seed_diagnosis_draws_a_run_against_the_optimum(tmp_path):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     run = root / "agents/pretrained/Jump-v0-ppo"
-    tr, opt = mod.policy_trace(run), mod.optimum_trace("squat")
+    tr = mod.policy_trace(run)
+    opt = mod.optimum_trace(tr["cfg"])
     assert tr["u"].shape == (len(tr["t"]) - 1, 8) and np.all((tr["u"] >= 0) & (tr["u"] <= 1))
     assert opt["info"]["jump_height"] == pytest.approx(0.3767, abs=2e-4)  # the env replay
     assert 100 * (opt["H"][0] - opt["H"].min()) == pytest.approx(14.3, abs=0.1)  # its sink
+    out = mod.draw([("shipped", tr)], opt, tmp_path / "d.png")
+    assert out.stat().st_size > 10_000
+
+
+def test_the_seed_diagnosis_draws_an_ankle_run_against_its_models_optimum(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    from optimal.reference import load_reference
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location(
+        "seed_diagnosis", root / "scripts/seed_diagnosis.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    tr = mod.policy_trace(root / "agents/pretrained/AnkleJump-v0-C-ppo")
+    opt = mod.optimum_trace(tr["cfg"])
+    assert tr["u"].shape == (len(tr["t"]) - 1, 1) and np.all((tr["u"] >= 0) & (tr["u"] <= 1))
+    # The replay is the shipped per-control-step excitation of model C, not another model's.
+    ref = load_reference("AnkleJump-v0", "C")
+    assert opt["info"]["jump_height"] == pytest.approx(ref.control_jump_height, rel=1e-6)
     out = mod.draw([("shipped", tr)], opt, tmp_path / "d.png")
     assert out.stat().st_size > 10_000
