@@ -162,6 +162,33 @@ class LatestBufferCheckpoint(CheckpointCallback):
         return cont
 
 
+class EntropyAnneal(BaseCallback):
+    """PPO's entropy coefficient falling linearly from ``start`` to 0 over the first
+    ``anneal_timesteps`` env steps, then 0: wide exploration early, a policy free to narrow
+    late.  Set before every update from the model's step count, so a resumed run goes on
+    along the same schedule."""
+
+    def __init__(self, start: float, anneal_timesteps: int) -> None:
+        super().__init__()
+        self.start, self.anneal_timesteps = float(start), int(anneal_timesteps)
+
+    def coefficient(self, timesteps: int) -> float:
+        return self.start * max(0.0, 1.0 - timesteps / self.anneal_timesteps)
+
+    def _set(self) -> None:
+        self.model.ent_coef = self.coefficient(self.model.num_timesteps)
+        self.logger.record("train/ent_coef", self.model.ent_coef)
+
+    def _on_training_start(self) -> None:
+        self._set()
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:  # PPO's update follows each rollout
+        self._set()
+
+
 def build_callbacks(
     run_dir: Path,
     eval_env,
@@ -173,13 +200,15 @@ def build_callbacks(
     progress: bool,
     eval_seed: int | None = None,
 ):
-    """Metrics; checkpoints every ``save_freq`` env steps (with VecNormalize statistics and
-    the newest replay buffer, unless the config says ``save_replay_buffer: false``); the
-    evaluation that keeps the best model every ``eval_freq`` env steps.  A frequency <= 0
-    turns that callback off."""
+    """Metrics; the entropy schedule, if the config has one; checkpoints every ``save_freq``
+    env steps (with VecNormalize statistics and the newest replay buffer, unless the config
+    says ``save_replay_buffer: false``); the evaluation that keeps the best model every
+    ``eval_freq`` env steps.  A frequency <= 0 turns that callback off."""
     from stable_baselines3.common.callbacks import CallbackList, ProgressBarCallback
 
     cbs = [JumpMetricsCallback()]
+    if cfg.get("ent_coef_anneal_timesteps"):
+        cbs.append(EntropyAnneal(cfg["ent_coef"], cfg["ent_coef_anneal_timesteps"]))
     if save_freq > 0:
         cbs.append(
             LatestBufferCheckpoint(

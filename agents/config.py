@@ -28,6 +28,7 @@ NON_ALGO_KEYS = (
     "exploring_starts",
     "passive_starts",
     "reference_starts",
+    "ent_coef_anneal_timesteps",
     "time_feature",
     "eval_start_angles",
     "action_map",
@@ -149,6 +150,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     if cfg.get("action_map", "affine") not in ACTION_MAPS:
         raise ValueError(f"unknown action_map {cfg['action_map']!r}; known: {ACTION_MAPS}")
     _check_reference_starts(cfg.get("reference_starts"))
+    _check_ent_coef_anneal(algo, cfg)
     from agents.env_factory import START_WRAPPERS
 
     starts = [k for k in START_WRAPPERS if cfg.get(k)]
@@ -171,6 +173,20 @@ def _check_reference_starts(spec: Any) -> None:
     ):
         raise ValueError(f"reference_starts.fraction must lie in [0, 1], got {fraction!r}")
     _check_count("reference_starts.anneal_timesteps", spec["anneal_timesteps"])
+
+
+def _check_ent_coef_anneal(algo: str, cfg: dict[str, Any]) -> None:
+    """``ent_coef_anneal_timesteps``: absent, or a count >= 1 with PPO and a numeric
+    ``ent_coef`` > 0 (the value the schedule starts from)."""
+    steps = cfg.get("ent_coef_anneal_timesteps")
+    if steps is None:
+        return
+    _check_count("ent_coef_anneal_timesteps", steps)
+    if algo != "ppo":
+        raise ValueError(f"ent_coef_anneal_timesteps is a PPO schedule; the algo is {algo!r}")
+    start = cfg.get("ent_coef", 0.0)
+    if isinstance(start, bool) or not isinstance(start, (int, float)) or start <= 0:
+        raise ValueError(f"ent_coef_anneal_timesteps needs an ent_coef > 0, got {start!r}")
 
 
 def _check_count(name: str, value: Any) -> None:

@@ -345,6 +345,27 @@ def test_a_sweep_started_again_skips_only_finished_recorded_runs(tmp_path):
     assert not recorded(records, "Jump-v0", "sac", 0)
 
 
+def test_the_entropy_schedule_falls_to_zero_and_resumes_along_it(tmp_path):
+    from stable_baselines3 import PPO
+
+    from agents.callbacks import EntropyAnneal
+
+    assert EntropyAnneal(0.01, 200).coefficient(50) == pytest.approx(0.0075)
+    assert EntropyAnneal(0.01, 200).coefficient(400) == 0.0
+    schedule = {"ent_coef": 0.01, "ent_coef_anneal_timesteps": 256, "n_steps": 64,
+                "batch_size": 64}  # fmt: skip
+    run = short_run(tmp_path, "RodJump-v0", "ppo", 128, 1000, n_envs=1, overrides=schedule)
+    # The update after the rollout ending at step 128 used half the starting coefficient.
+    assert PPO.load(str(run / "final_model.zip")).ent_coef == pytest.approx(0.005)
+    short_run(tmp_path, "RodJump-v0", "ppo", 320, 1000, resume=run)
+    assert PPO.load(str(run / "final_model.zip")).ent_coef == 0.0
+    for algo, bad in (("sac", {}), ("ppo", {"ent_coef": 0.0})):
+        with pytest.raises(SystemExit):
+            main(["--env", "RodJump-v0", "--algo", algo, "--runs", str(tmp_path), "--hyperparams",
+                  "ent_coef_anneal_timesteps=100",
+                  *(f"{k}={v}" for k, v in bad.items())])  # fmt: skip
+
+
 def test_a_remedy_config_has_its_base_config_target():
     from agents.benchmark import target_of
 

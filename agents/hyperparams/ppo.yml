@@ -120,6 +120,19 @@ Jump-v0-entropy:
     net_arch: [128, 128]
     log_std_init: 0.0
 
+# Exploration remedy, no reference used: Jump-v0-entropy with its entropy bonus annealed to 0,
+# so that the wide exploration that finds the countermovement can narrow to time it.
+Jump-v0-entropy-anneal:
+  <<: *jump_ppo
+  base_env: Jump-v0
+  n_timesteps: 2000000    # the issue's PPO budget, as Jump-v0-entropy's resumed runs
+  ent_coef: 0.01          # Jump-v0-entropy's, falling linearly to 0 at 1.5M steps
+  # Its seed 0 ended with exploration stds of 0.7-2.5 (the action range is 2): no fine timing.
+  ent_coef_anneal_timesteps: 1500000
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: 0.0
+
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
 Jump-v0-gsde:
