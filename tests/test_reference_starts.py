@@ -230,3 +230,21 @@ def test_the_seed_diagnosis_draws_an_ankle_run_against_its_models_optimum(tmp_pa
     assert opt["info"]["jump_height"] == pytest.approx(ref.control_jump_height, rel=1e-6)
     out = mod.draw([("shipped", tr)], opt, tmp_path / "d.png")
     assert out.stat().st_size > 10_000
+
+
+def test_action_saturation_counts_the_samples_clipped_past_the_box():
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location(
+        "action_saturation", root / "scripts/action_saturation.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    r = mod.clipped_share(root / "agents/pretrained/AnkleJump-v0-B-ppo")
+    p, mu = r["p"][:, 0], r["mu"][:, 0]
+    assert p.shape == mu.shape and len(p) > 10 and np.all((p >= 0) & (p <= 1))
+    # Most samples are clipped exactly where the mean itself lies outside [-1, 1].
+    assert np.array_equal(p > 0.5, np.abs(mu) > 1.0)
+    assert (np.abs(mu) > 1.0).any() and (np.abs(mu) < 1.0).any()

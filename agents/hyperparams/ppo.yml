@@ -236,7 +236,7 @@ AnkleJump-v0-C-passive-starts:
 # (std 1, not 0.61) and kept wide by an entropy bonus, as Jump-v0-entropy.
 AnkleJump-v0-A-entropy: &ankle_entropy
   <<: *ankle_ppo
-  # The shipped models clip 68-94 % of their samples to u = 0 or 1: little exploration is left.
+  # Jump-v0-entropy's, with which every Jump-v0 seed found the countermovement by 2M steps.
   ent_coef: 0.01
   policy_kwargs:
     net_arch: [64, 64]
