@@ -3,6 +3,9 @@ optimum, the curriculum annealed to the true start."""
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -10,6 +13,16 @@ import pytest
 import envs  # noqa: F401
 from agents.wrappers import ReferenceStarts
 from optimal.reference import load_reference
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def script(name: str):
+    """``scripts/<name>.py`` loaded as a module (the scripts are not a package)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def _finish_with_reference(env: ReferenceStarts, ref, start_step: int) -> dict:
@@ -172,16 +185,8 @@ def test_the_diagnosis_compares_a_run_with_the_optimum_under_its_own_gamma(
     98.2 % of the optimum and the rod's SAC (gamma 0.99, from lying flat, where pushing at once
     is optimal under any gamma) 99.1 %, so each one's return under its own gamma is below the
     optimum's (the rod's: the exact feedback policy's)."""
-    import importlib.util
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location(
-        "discount_bias", root / "scripts/discount_bias.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    mod.main(["--runs", str(root / "agents/pretrained" / model)])
+    mod = script("discount_bias")
+    mod.main(["--runs", str(ROOT / "agents/pretrained" / model)])
     rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| ")]
     row = rows[-1].split(" | ")
     assert row[1] == config and row[2] == gamma
@@ -191,16 +196,8 @@ def test_the_diagnosis_compares_a_run_with_the_optimum_under_its_own_gamma(
 
 
 def test_the_seed_diagnosis_draws_a_run_against_the_optimum(tmp_path):
-    import importlib.util
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location(
-        "seed_diagnosis", root / "scripts/seed_diagnosis.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    run = root / "agents/pretrained/Jump-v0-ppo"
+    mod = script("seed_diagnosis")
+    run = ROOT / "agents/pretrained/Jump-v0-ppo"
     tr = mod.policy_trace(run)
     opt = mod.optimum_trace(tr["cfg"])
     assert tr["u"].shape == (len(tr["t"]) - 1, 8) and np.all((tr["u"] >= 0) & (tr["u"] <= 1))
@@ -211,18 +208,8 @@ def test_the_seed_diagnosis_draws_a_run_against_the_optimum(tmp_path):
 
 
 def test_the_seed_diagnosis_draws_an_ankle_run_against_its_models_optimum(tmp_path):
-    import importlib.util
-    from pathlib import Path
-
-    from optimal.reference import load_reference
-
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location(
-        "seed_diagnosis", root / "scripts/seed_diagnosis.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    tr = mod.policy_trace(root / "agents/pretrained/AnkleJump-v0-C-ppo")
+    mod = script("seed_diagnosis")
+    tr = mod.policy_trace(ROOT / "agents/pretrained/AnkleJump-v0-C-ppo")
     opt = mod.optimum_trace(tr["cfg"])
     assert tr["u"].shape == (len(tr["t"]) - 1, 1) and np.all((tr["u"] >= 0) & (tr["u"] <= 1))
     # The replay is the shipped per-control-step excitation of model C, not another model's.
@@ -233,16 +220,8 @@ def test_the_seed_diagnosis_draws_an_ankle_run_against_its_models_optimum(tmp_pa
 
 
 def test_action_saturation_counts_the_samples_clipped_past_the_box():
-    import importlib.util
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location(
-        "action_saturation", root / "scripts/action_saturation.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    r = mod.clipped_share(root / "agents/pretrained/AnkleJump-v0-B-ppo")
+    mod = script("action_saturation")
+    r = mod.clipped_share(ROOT / "agents/pretrained/AnkleJump-v0-B-ppo")
     p, mu = r["p"][:, 0], r["mu"][:, 0]
     assert p.shape == mu.shape and len(p) > 10 and np.all((p >= 0) & (p <= 1))
     # Most samples are clipped exactly where the mean itself lies outside [-1, 1].
