@@ -1,10 +1,10 @@
-config_name: Jump-v0-entropy
+config_name: Jump-v0-entropy-anneal
 env_id: Jump-v0
 algo: ppo
-seed: 0
+seed: 1
 timesteps: 2000000
 hyperparams:
-  n_timesteps: 800000
+  n_timesteps: 2000000
   n_envs: 4
   vec_env: native
   policy: MlpPolicy
@@ -24,10 +24,11 @@ hyperparams:
     log_std_init: 0.0
   env_kwargs: {}
   base_env: Jump-v0
+  ent_coef_anneal_timesteps: 1500000
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 2d94594ca01114db5741b90ad429eca7ef70aa47 (dirty)
-command: python -m agents.train --env Jump-v0-entropy --algo ppo --seed 0 --timesteps
-  800000
+git_revision: a0871c17fdb2b4140664d5639b340e9d37339ea0 (dirty)
+command: python -m agents.train --env Jump-v0-entropy-anneal --algo ppo --seed 1 --timesteps
+  2000000
