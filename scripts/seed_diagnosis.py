@@ -79,7 +79,7 @@ def draw(traces: list[tuple[str, dict]], optimum: dict, out: Path) -> Path:
 
     muscles = MUSCLES if optimum["u"].shape[1] == len(MUSCLES) else ("calf",)
     n = len(muscles)
-    fig, ax = plt.subplots(n + 1, 1, figsize=(7.5, 1.33 * (n + 1) + 0.7), sharex=True)
+    fig, ax = plt.subplots(n + 1, 1, figsize=(7.5, 1.33 * max(n + 1, 4) + 0.7), sharex=True)
     for m, name in enumerate(muscles):
         ax[m].fill_between(optimum["t"][:-1], 0, optimum["u"][:, m], step="post", color="0.8")
         for i, (_, tr) in enumerate(traces):

@@ -1,4 +1,4 @@
-config_name: AnkleJump-v0-A
+config_name: AnkleJump-v0-A-entropy
 env_id: AnkleJump-v0
 algo: ppo
 seed: 1
@@ -7,13 +7,14 @@ hyperparams:
   base_env: AnkleJump-v0
   n_timesteps: 600000
   n_envs: 4
+  vec_env: native
   policy: MlpPolicy
   n_steps: 512
   batch_size: 256
   gamma: 1.0
   gae_lambda: 0.95
   n_epochs: 10
-  ent_coef: 0.0
+  ent_coef: 0.01
   learning_rate: 0.0003
   clip_range: 0.2
   normalize: true
@@ -22,13 +23,13 @@ hyperparams:
     net_arch:
     - 64
     - 64
-    log_std_init: -0.5
+    log_std_init: 0.0
   env_kwargs:
     model: A
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 02f3967f09729b85b015873773f4d67f5cd7ffef
-command: python -m agents.train --env AnkleJump-v0-A --algo ppo --seed 1 --timesteps
+git_revision: 5bdb1947191dcd3d29faab1af33a8a950ffe5041 (dirty)
+command: python -m agents.train --env AnkleJump-v0-A-entropy --algo ppo --seed 1 --timesteps
   600000

@@ -1,19 +1,20 @@
-config_name: AnkleJump-v0-B
+config_name: AnkleJump-v0-B-entropy
 env_id: AnkleJump-v0
 algo: ppo
-seed: 0
+seed: 2
 timesteps: 600000
 hyperparams:
   base_env: AnkleJump-v0
   n_timesteps: 600000
   n_envs: 4
+  vec_env: native
   policy: MlpPolicy
   n_steps: 512
   batch_size: 256
   gamma: 1.0
   gae_lambda: 0.95
   n_epochs: 10
-  ent_coef: 0.0
+  ent_coef: 0.01
   learning_rate: 0.0003
   clip_range: 0.2
   normalize: true
@@ -22,13 +23,13 @@ hyperparams:
     net_arch:
     - 64
     - 64
-    log_std_init: -0.5
+    log_std_init: 0.0
   env_kwargs:
     model: B
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 5a8e1b96feb152926a9a3d9fb9da0abb358d3ad1 (dirty)
-command: python -m agents.train --env AnkleJump-v0-B --algo ppo --seed 0 --timesteps
+git_revision: 5bdb1947191dcd3d29faab1af33a8a950ffe5041 (dirty)
+command: python -m agents.train --env AnkleJump-v0-B-entropy --algo ppo --seed 2 --timesteps
   600000

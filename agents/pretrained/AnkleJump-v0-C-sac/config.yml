@@ -1,0 +1,43 @@
+config_name: AnkleJump-v0-C
+env_id: AnkleJump-v0
+algo: sac
+seed: 0
+timesteps: 150000
+hyperparams:
+  base_env: AnkleJump-v0
+  n_timesteps: 150000
+  n_envs: 1
+  vec_env: native
+  policy: MlpPolicy
+  learning_rate: 0.0003
+  buffer_size: 150000
+  batch_size: 256
+  gamma: 1.0
+  time_feature: true
+  replay_buffer_kwargs:
+    handle_timeout_termination: false
+    n_steps: 5
+    gamma: 1.0
+  tau: 0.005
+  train_freq: 2
+  gradient_steps: 1
+  learning_starts: 5000
+  ent_coef: auto_0.01
+  n_steps: 5
+  normalize:
+    norm_obs: true
+    norm_reward: true
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    use_sde: false
+  env_kwargs:
+    model: C
+run:
+  eval_freq: 10000
+  eval_episodes: 5
+  save_freq: 10000
+git_revision: aed0f64e195982f8ef914d82e0843dc17e7395e1 (dirty)
+command: python -m agents.train --env AnkleJump-v0-C --algo sac --seed 0 --timesteps
+  150000
