@@ -69,6 +69,11 @@ def optimum_trace(cfg: dict) -> dict:
     return {"t": np.array(t), "u": np.array(u), "H": np.array(h), "info": info}
 
 
+def start_of(cfg: dict) -> tuple[str, str]:
+    """A run's env and env keywords (posture, torque model): runs compared share both."""
+    return cfg["env_id"], repr(sorted((cfg["hyperparams"].get("env_kwargs") or {}).items()))
+
+
 def draw(traces: list[tuple[str, dict]], optimum: dict, out: Path) -> Path:
     import matplotlib
 
@@ -113,8 +118,7 @@ def main(argv: list[str] | None = None) -> None:
     if len(labels) != len(args.runs):
         raise SystemExit(f"--labels: {len(labels)} labels for {len(args.runs)} runs")
     traces = [(lab, policy_trace(run)) for lab, run in zip(labels, args.runs, strict=True)]
-    starts = {(tr["cfg"]["env_id"], repr(tr["cfg"]["hyperparams"].get("env_kwargs") or {}))
-              for _, tr in traces}  # fmt: skip
+    starts = {start_of(tr["cfg"]) for _, tr in traces}
     env_id = traces[0][1]["cfg"]["env_id"]
     if len(starts) != 1 or env_id not in ("Jump-v0", "AnkleJump-v0"):
         raise SystemExit("seed_diagnosis compares Jump-v0 or AnkleJump-v0 runs of one env_kwargs")
