@@ -163,17 +163,24 @@ class LatestBufferCheckpoint(CheckpointCallback):
 
 
 class EntropyAnneal(BaseCallback):
-    """PPO's entropy coefficient falling linearly from ``start`` to 0 over the first
-    ``anneal_timesteps`` env steps, then 0: wide exploration early, a policy free to narrow
-    late.  Set before every update from the model's step count, so a resumed run goes on
-    along the same schedule."""
+    """PPO's entropy coefficient held at ``start`` for the first ``hold_timesteps`` env steps,
+    then falling linearly to 0 at ``anneal_timesteps``, then 0: wide exploration early, a
+    policy free to narrow late.  Set before every update from the model's step count, so a
+    resumed run goes on along the same schedule."""
 
-    def __init__(self, start: float, anneal_timesteps: int) -> None:
+    def __init__(self, start: float, anneal_timesteps: int, hold_timesteps: int = 0) -> None:
         super().__init__()
+        if not 0 <= hold_timesteps < anneal_timesteps:
+            raise ValueError(
+                f"hold_timesteps must lie in [0, anneal_timesteps={anneal_timesteps}), "
+                f"got {hold_timesteps!r}"
+            )
         self.start, self.anneal_timesteps = float(start), int(anneal_timesteps)
+        self.hold_timesteps = int(hold_timesteps)
 
     def coefficient(self, timesteps: int) -> float:
-        return self.start * max(0.0, 1.0 - timesteps / self.anneal_timesteps)
+        left = (self.anneal_timesteps - timesteps) / (self.anneal_timesteps - self.hold_timesteps)
+        return self.start * min(1.0, max(0.0, left))
 
     def _set(self) -> None:
         self.model.ent_coef = self.coefficient(self.model.num_timesteps)
@@ -208,7 +215,13 @@ def build_callbacks(
 
     cbs = [JumpMetricsCallback()]
     if cfg.get("ent_coef_anneal_timesteps"):
-        cbs.append(EntropyAnneal(cfg["ent_coef"], cfg["ent_coef_anneal_timesteps"]))
+        cbs.append(
+            EntropyAnneal(
+                cfg["ent_coef"],
+                cfg["ent_coef_anneal_timesteps"],
+                cfg.get("ent_coef_hold_timesteps", 0),
+            )
+        )
     if save_freq > 0:
         cbs.append(
             LatestBufferCheckpoint(

@@ -29,6 +29,7 @@ NON_ALGO_KEYS = (
     "passive_starts",
     "reference_starts",
     "ent_coef_anneal_timesteps",
+    "ent_coef_hold_timesteps",
     "time_feature",
     "eval_start_angles",
     "action_map",
@@ -177,11 +178,22 @@ def _check_reference_starts(spec: Any) -> None:
 
 def _check_ent_coef_anneal(algo: str, cfg: dict[str, Any]) -> None:
     """``ent_coef_anneal_timesteps``: absent, or a count >= 1 with PPO and a numeric
-    ``ent_coef`` > 0 (the value the schedule starts from)."""
+    ``ent_coef`` > 0 (the value the schedule starts from).  ``ent_coef_hold_timesteps``
+    (how long that value is held before it falls): absent, or a count below the first."""
     steps = cfg.get("ent_coef_anneal_timesteps")
+    hold = cfg.get("ent_coef_hold_timesteps")
     if steps is None:
+        if hold is not None:
+            raise ValueError(f"ent_coef_hold_timesteps={hold!r} needs ent_coef_anneal_timesteps")
         return
     _check_count("ent_coef_anneal_timesteps", steps)
+    if hold is not None:
+        _check_count("ent_coef_hold_timesteps", hold)
+        if hold >= steps:
+            raise ValueError(
+                f"ent_coef_hold_timesteps={hold!r} must be below "
+                f"ent_coef_anneal_timesteps={steps!r}"
+            )
     if algo != "ppo":
         raise ValueError(f"ent_coef_anneal_timesteps is a PPO schedule; the algo is {algo!r}")
     start = cfg.get("ent_coef", 0.0)

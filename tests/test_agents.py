@@ -352,6 +352,10 @@ def test_the_entropy_schedule_falls_to_zero_and_resumes_along_it(tmp_path):
 
     assert EntropyAnneal(0.01, 200).coefficient(50) == pytest.approx(0.0075)
     assert EntropyAnneal(0.01, 200).coefficient(400) == 0.0
+    held = EntropyAnneal(0.01, 200, hold_timesteps=100)
+    assert held.coefficient(0) == held.coefficient(100) == 0.01
+    assert held.coefficient(150) == pytest.approx(0.005)
+    assert held.coefficient(250) == 0.0
     schedule = {"ent_coef": 0.01, "ent_coef_anneal_timesteps": 256, "n_steps": 64,
                 "batch_size": 64}  # fmt: skip
     run = short_run(tmp_path, "RodJump-v0", "ppo", 128, 1000, n_envs=1, overrides=schedule)
@@ -359,7 +363,11 @@ def test_the_entropy_schedule_falls_to_zero_and_resumes_along_it(tmp_path):
     assert PPO.load(str(run / "final_model.zip")).ent_coef == pytest.approx(0.005)
     short_run(tmp_path, "RodJump-v0", "ppo", 320, 1000, resume=run)
     assert PPO.load(str(run / "final_model.zip")).ent_coef == 0.0
-    for algo, bad in (("sac", {}), ("ppo", {"ent_coef": 0.0})):
+    for algo, bad in (
+        ("sac", {}),
+        ("ppo", {"ent_coef": 0.0}),
+        ("ppo", {"ent_coef_hold_timesteps": 100}),
+    ):
         with pytest.raises(SystemExit):
             main(["--env", "RodJump-v0", "--algo", algo, "--runs", str(tmp_path), "--hyperparams",
                   "ent_coef_anneal_timesteps=100",

@@ -133,6 +133,19 @@ Jump-v0-entropy-anneal:
     net_arch: [128, 128]
     log_std_init: 0.0
 
+# Exploration remedy, no reference used: Jump-v0-entropy's bonus held while its seeds find the
+# countermovement, then annealed to 0 so that the found movement can narrow to its timing.
+Jump-v0-entropy-hold:
+  <<: *jump_ppo
+  base_env: Jump-v0
+  n_timesteps: 2000000    # the issue's PPO budget, as Jump-v0-entropy-anneal
+  ent_coef: 0.01          # Jump-v0-entropy's
+  ent_coef_hold_timesteps: 1300000  # Jump-v0-entropy's seeds found the countermovement by 1.3M
+  ent_coef_anneal_timesteps: 1900000  # 0 for the last 100k steps, to narrow at no bonus
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: 0.0
+
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
 Jump-v0-gsde:
