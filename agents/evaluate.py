@@ -116,6 +116,18 @@ def starts_vary(cfg: dict) -> bool:
     return bool(kwargs.get("start_angle_range")) or float(kwargs.get("reset_noise_scale", 0)) > 0
 
 
+def agent_steps(model, norm, env, obs, deterministic: bool = True):
+    """Steps ``env`` from ``obs`` with the agent's actions to the episode's end: yields, per
+    step, the normalised observation the action came from, the action and the step's info."""
+    while True:
+        o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
+        action = model.predict(o, deterministic=deterministic)[0][0]
+        obs, _, term, trunc, info = env.step(action)
+        yield o, action, info
+        if term or trunc:
+            return
+
+
 def run_episode(
     model,
     norm,
@@ -129,15 +141,12 @@ def run_episode(
     start_angle = info.get("start_angle")
     h_start = h_min = info["height_function"]
     rows, frames = [], []
-    while True:
-        o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
-        action, _ = model.predict(o, deterministic=deterministic)
-        obs, _, term, trunc, info = env.step(action[0])
+    for _, action, info in agent_steps(model, norm, env, obs, deterministic):
         h_min = min(h_min, info["height_function"])
         if record:
             u = env.unwrapped
             # What the env was given: the agent_view's action map (affine or rectified).
-            u_env = np.clip(env.action(action[0]), 0.0, 1.0)
+            u_env = np.clip(env.action(action), 0.0, 1.0)
             rows.append(
                 (
                     info["time"],
@@ -149,8 +158,6 @@ def run_episode(
             )
             if u.render_mode == "rgb_array":
                 frames.append(env.render())
-        if term or trunc:
-            break
     return {
         "height": float(info["height"]),
         "fraction_of_optimal": info["fraction_of_optimal"],

@@ -28,26 +28,21 @@ def clipped_share(run: Path) -> dict:
     from scipy.stats import norm as gaussian
 
     from agents.env_factory import evaluation_env
-    from agents.evaluate import load_agent
+    from agents.evaluate import agent_steps, load_agent
 
     model, cfg, vecnorm = load_agent(run)
     if cfg["algo"] != "ppo":
         raise SystemExit(f"{run}: a {cfg['algo']} run; this measures PPO's clipped Gaussian")
     env = evaluation_env(cfg)
-    obs, info = env.reset(seed=0)
+    obs, _ = env.reset(seed=0)
     p, means = [], []
-    while True:
-        o = vecnorm.normalize_obs(obs[None]) if vecnorm is not None else obs[None]
+    for o, _, info in agent_steps(model, vecnorm, env, obs):  # noqa: B007 (the last is returned)
         with torch.no_grad():
             dist = model.policy.get_distribution(torch.as_tensor(o, dtype=torch.float32))
         mu = dist.distribution.mean.numpy().ravel()
         sigma = dist.distribution.stddev.numpy().ravel()
         p.append(gaussian.cdf(-1.0, mu, sigma) + gaussian.sf(1.0, mu, sigma))
         means.append(mu)
-        action = model.predict(o, deterministic=True)[0][0]
-        obs, _, term, trunc, info = env.step(action)
-        if term or trunc:
-            break
     return {
         "config": cfg["config_name"],
         "sigma": sigma,

@@ -25,21 +25,16 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 def policy_trace(run: Path) -> dict:
     """Time, excitations and H of a run's best model from the true start."""
     from agents.env_factory import evaluation_env
-    from agents.evaluate import load_agent
+    from agents.evaluate import agent_steps, load_agent
 
     model, cfg, norm = load_agent(run)
     env = evaluation_env(cfg)
     obs, info = env.reset(seed=0)
     t, u, h = [0.0], [], [info["height_function"]]
-    while True:
-        o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
-        action = model.predict(o, deterministic=True)[0][0]
+    for _, action, info in agent_steps(model, norm, env, obs):
         u.append(np.clip(env.action(action), 0.0, 1.0))
-        obs, _, term, trunc, info = env.step(action)
         t.append(info["time"])
         h.append(info["height_function"])
-        if term or trunc:
-            break
     return {"t": np.array(t), "u": np.array(u), "H": np.array(h), "info": info, "cfg": cfg}
 
 
