@@ -264,6 +264,27 @@ AnkleJump-v0-C-entropy:
   <<: *ankle_entropy
   env_kwargs: {model: C}
 
+# Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.
+# The entropy remedy's means ran past the action box, clipping 74-96 % of its samples
+# (scripts/action_saturation.py); squashed, a sample can never be clipped.
+AnkleJump-v0-A-squashed: &ankle_squashed
+  <<: *ankle_ppo
+  use_sde: true
+  sde_sample_freq: 4      # zoo's gSDE PPO value (PyBullet envs): noise redrawn every 4 steps
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -2.0    # zoo's gSDE value, as Jump-v0-gsde
+    squash_output: true
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-squashed:
+  <<: *ankle_squashed
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-squashed:
+  <<: *ankle_squashed
+  env_kwargs: {model: C}
+
 # RL with demonstrations (uses the optimum): the shipped config, half the training episodes
 # start part-way along the model's shipped optimum, annealed to the true start (agents.wrappers).
 AnkleJump-v0-A-reference-starts: &ankle_reference
