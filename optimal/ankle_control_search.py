@@ -5,9 +5,14 @@ realise a piecewise-constant excitation on that grid.  The shipped reference's
 ``excitation_control`` is the better of the three-phase policy run at that hold and the
 physics-step search records averaged over each control step; model B's reaches 96.1 % of its
 physics-step optimum.  This search asks how much of the rest the grid itself costs: CMA-ES
-(the ``cma`` package) over the ``N_CONTROL`` held levels in [0, 1] (1 after them, as the
-reference), warm-started from the shipped ``excitation_control``, scored by the pymunk jumper
-exactly as the env steps it (``tests/test_ankle_control_search.py`` checks that).
+(the ``cma`` package) scored by the pymunk jumper exactly as the env steps it
+(``tests/test_ankle_control_search.py`` checks that), from two kinds of start:
+
+* ``warm``, ``narrow``: over the ``N_CONTROL`` held levels in [0, 1] (1 after them, as the
+  reference), from the shipped ``excitation_control``;
+* ``schedule``: over the direct search's piecewise-constant schedules (``optimal.ankle_search``:
+  levels and free switch times), each held level the schedule's mean over its control step,
+  from the search record the shipped optimum came from (48 numbers, not 200).
 
 ``python -m optimal.ankle_control_search --models B`` writes one record per model and start
 under ``runs/ankle_control_search/`` (resumed: finished ones are skipped).
@@ -18,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +34,7 @@ from optimal.ankle_search import FAIL
 CONTROL_DT_S = 0.01  # the env's default control step (envs.ankle.env)
 N_CONTROL = 200  # 2 s of control steps, the shipped excitation_control's length
 OUT_DIR = Path("runs/ankle_control_search")
-SIGMAS = {"warm": 0.1, "narrow": 0.03}  # CMA-ES's initial step per start
+SIGMAS = {"warm": 0.1, "narrow": 0.03, "schedule": 0.05}  # CMA-ES's initial step per start
 
 
 def evaluate(sim: AnkleSimulator, levels: np.ndarray, lean_deg: float) -> float:
@@ -45,48 +51,66 @@ def evaluate(sim: AnkleSimulator, levels: np.ndarray, lean_deg: float) -> float:
     return sim.max_ground_height - sim.standing_com_height - FAIL
 
 
+def start_point(model: str, start: str, ref) -> tuple[np.ndarray, Callable]:
+    """A start's initial CMA-ES mean and its map from a point to the held levels."""
+    if start != "schedule":
+        x0 = np.asarray(ref.excitation_control[:N_CONTROL], float)
+        return np.concatenate([x0, np.ones(N_CONTROL - len(x0))]), lambda x: np.asarray(x)
+    from optimal.ankle import per_step_mean, search_records
+    from optimal.ankle_search import NODES, T_MAX_S, decode
+
+    best = max(search_records(model), key=lambda r: r["jump_height"])
+    widths = np.diff(np.concatenate([[0.0], best["ends_s"]])) / (T_MAX_S / NODES)
+    x0 = np.concatenate([best["levels"], np.log(np.maximum(widths, 1e-6))])
+    return x0, lambda x: per_step_mean(*decode(np.asarray(x)), CONTROL_DT_S, N_CONTROL)
+
+
 def search(model: str, start: str, seed: int, max_evals: int) -> dict:
-    """CMA-ES from the shipped reference's per-control-step excitation."""
+    """CMA-ES from one start (see the module docstring)."""
     import cma
 
     from optimal.reference import load_reference
 
     ref = load_reference("AnkleJump-v0", model)
     sim = AnkleSimulator(model, ref.physics_dt)
-    x0 = np.asarray(ref.excitation_control[:N_CONTROL], float)
-    x0 = np.concatenate([x0, np.ones(N_CONTROL - len(x0))])
+    x0, to_levels = start_point(model, start, ref)
+
+    def height(x) -> float:
+        return evaluate(sim, to_levels(x), ref.lean_deg)
+
     opts = {"seed": seed + 1, "maxfevals": max_evals, "verbose": -9, "tolfun": 1e-12,
             "tolflatfitness": 10**6, "tolstagnation": 10**6}  # fmt: skip
     es = cma.CMAEvolutionStrategy(x0, SIGMAS[start], opts)
     t0 = time.time()
     while not es.stop():
         xs = es.ask()
-        es.tell(xs, [-evaluate(sim, np.asarray(x), ref.lean_deg) for x in xs])
-    best = np.clip(np.asarray(es.result.xbest), 0.0, 1.0)
-    start_h = evaluate(sim, x0, ref.lean_deg)
-    if start_h > evaluate(sim, best, ref.lean_deg):  # CMA-ES never evaluates its mean
+        es.tell(xs, [-height(x) for x in xs])
+    best = np.asarray(es.result.xbest)
+    start_h = height(x0)
+    if start_h > height(best):  # CMA-ES never evaluates its mean
         best = x0
-    height = evaluate(sim, best, ref.lean_deg)
+    levels = np.clip(to_levels(best), 0.0, 1.0)
+    h = evaluate(sim, levels, ref.lean_deg)
     return {
         "model": model,
         "start": start,
         "seed": seed,
-        "jump_height": height,
+        "jump_height": h,
         "start_jump_height": start_h,
         "optimum_jump_height": ref.jump_height,
-        "fraction_of_optimum": height / ref.jump_height,
+        "fraction_of_optimum": h / ref.jump_height,
         "lift_off_time": sim.lift_off_time,
         "evaluations": int(es.result.evaluations),
         "wall_s": time.time() - t0,
         "control_dt": CONTROL_DT_S,
-        "excitation_control": best.tolist(),
+        "excitation_control": levels.tolist(),
     }
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--models", nargs="+", default=["B"])
-    ap.add_argument("--starts", nargs="+", default=list(SIGMAS), choices=list(SIGMAS))
+    ap.add_argument("--starts", nargs="+", default=["warm", "schedule"], choices=list(SIGMAS))
     ap.add_argument("--max-evals", type=int, default=20000)
     ap.add_argument("--out", type=Path, default=OUT_DIR)
     args = ap.parse_args(argv)

@@ -42,3 +42,15 @@ def test_a_short_search_keeps_its_start_and_resumes(tmp_path, capsys):
     assert "skipped" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         main(["--max-evals", "0", "--out", str(tmp_path)])
+
+
+def test_the_schedule_start_is_the_search_record_the_reference_held_and_set_aside():
+    from optimal.ankle_control_search import start_point
+
+    ref = load_reference("AnkleJump-v0", "B")
+    x0, to_levels = start_point("B", "schedule", ref)
+    h = evaluate(AnkleSimulator("B", ref.physics_dt), to_levels(x0), ref.lean_deg)
+    held = {r["start"]: r for r in ref.solver["rejected_for_the_ode"]}
+    # optimal.ankle held the same record per control step and set it aside for the ODE check
+    assert h == pytest.approx(held["warm, held per control step"]["jump_height"], rel=1e-9)
+    assert len(to_levels(x0)) == len(ref.excitation_control)
