@@ -12,7 +12,8 @@ physics-step optimum.  This search asks how much of the rest the grid itself cos
   reference), from the shipped ``excitation_control``;
 * ``schedule``: over the direct search's piecewise-constant schedules (``optimal.ankle_search``:
   levels and free switch times), each held level the schedule's mean over its control step,
-  from the search record the shipped optimum came from (48 numbers, not 200).
+  from the search record the shipped optimum came from (48 numbers, not 200);
+* ``polish``: over the held levels again, from the ``schedule`` start's held levels.
 
 ``python -m optimal.ankle_control_search --models B`` writes one record per model and start
 under ``runs/ankle_control_search/`` (resumed: finished ones are skipped).
@@ -34,7 +35,8 @@ from optimal.ankle_search import FAIL
 CONTROL_DT_S = 0.01  # the env's default control step (envs.ankle.env)
 N_CONTROL = 200  # 2 s of control steps, the shipped excitation_control's length
 OUT_DIR = Path("runs/ankle_control_search")
-SIGMAS = {"warm": 0.1, "narrow": 0.03, "schedule": 0.05}  # CMA-ES's initial step per start
+# CMA-ES's initial step per start
+SIGMAS = {"warm": 0.1, "narrow": 0.03, "schedule": 0.05, "polish": 0.02}
 
 
 def evaluate(sim: AnkleSimulator, levels: np.ndarray, lean_deg: float) -> float:
@@ -53,16 +55,20 @@ def evaluate(sim: AnkleSimulator, levels: np.ndarray, lean_deg: float) -> float:
 
 def start_point(model: str, start: str, ref) -> tuple[np.ndarray, Callable]:
     """A start's initial CMA-ES mean and its map from a point to the held levels."""
-    if start != "schedule":
-        x0 = np.asarray(ref.excitation_control[:N_CONTROL], float)
-        return np.concatenate([x0, np.ones(N_CONTROL - len(x0))]), lambda x: np.asarray(x)
     from optimal.ankle import per_step_mean, search_records
     from optimal.ankle_search import NODES, T_MAX_S, decode
 
+    if start in ("warm", "narrow"):
+        x0 = np.asarray(ref.excitation_control[:N_CONTROL], float)
+        return np.concatenate([x0, np.ones(N_CONTROL - len(x0))]), np.asarray
     best = max(search_records(model), key=lambda r: r["jump_height"])
     widths = np.diff(np.concatenate([[0.0], best["ends_s"]])) / (T_MAX_S / NODES)
     x0 = np.concatenate([best["levels"], np.log(np.maximum(widths, 1e-6))])
-    return x0, lambda x: per_step_mean(*decode(np.asarray(x)), CONTROL_DT_S, N_CONTROL)
+
+    def held(x):
+        return per_step_mean(*decode(np.asarray(x)), CONTROL_DT_S, N_CONTROL)
+
+    return (x0, held) if start == "schedule" else (held(x0), np.asarray)
 
 
 def search(model: str, start: str, seed: int, max_evals: int) -> dict:
@@ -110,7 +116,9 @@ def search(model: str, start: str, seed: int, max_evals: int) -> dict:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--models", nargs="+", default=["B"])
-    ap.add_argument("--starts", nargs="+", default=["warm", "schedule"], choices=list(SIGMAS))
+    ap.add_argument(
+        "--starts", nargs="+", default=["warm", "schedule", "polish"], choices=list(SIGMAS)
+    )
     ap.add_argument("--max-evals", type=int, default=20000)
     ap.add_argument("--out", type=Path, default=OUT_DIR)
     args = ap.parse_args(argv)
