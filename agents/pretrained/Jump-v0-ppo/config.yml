@@ -1,7 +1,7 @@
-config_name: Jump-v0-entropy-anneal
+config_name: Jump-v0-entropy-hold
 env_id: Jump-v0
 algo: ppo
-seed: 1
+seed: 0
 timesteps: 2000000
 hyperparams:
   n_timesteps: 2000000
@@ -24,11 +24,12 @@ hyperparams:
     log_std_init: 0.0
   env_kwargs: {}
   base_env: Jump-v0
-  ent_coef_anneal_timesteps: 1500000
+  ent_coef_hold_timesteps: 1300000
+  ent_coef_anneal_timesteps: 1900000
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: a0871c17fdb2b4140664d5639b340e9d37339ea0 (dirty)
-command: python -m agents.train --env Jump-v0-entropy-anneal --algo ppo --seed 1 --timesteps
+git_revision: b8f727742702fd981792d5e0e21cfe9486cd4f0e
+command: python -m agents.train --env Jump-v0-entropy-hold --algo ppo --seed 0 --timesteps
   2000000
