@@ -485,6 +485,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.record:
         # An existing (e.g. resumed) run: evaluate it and replace its record.
         rec = make_record(args.record, args.episodes, machine)
+        # Re-read after the evaluation: another benchmark may have recorded a run meanwhile.
+        records = json.loads(results.read_text()) if results.exists() else []
         records = replace_record(records, rec)
         write_outputs(records, args.out)
         print(json.dumps({k: v for k, v in rec.items() if k != "learning_curve"}))
