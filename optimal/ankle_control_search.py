@@ -21,8 +21,6 @@ under ``runs/ankle_control_search/`` (resumed: finished ones are skipped).
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from envs.ankle.simulator import AnkleSimulator
-from optimal.ankle_search import FAIL
+from optimal.ankle_search import FAIL, search_cli
 
 CONTROL_DT_S = 0.01  # the env's default control step (envs.ankle.env)
 N_CONTROL = 200  # 2 s of control steps, the shipped excitation_control's length
@@ -113,33 +111,17 @@ def search(model: str, start: str, seed: int, max_evals: int) -> dict:
     }
 
 
+def summary(rec: dict) -> str:
+    """One line on a finished start."""
+    return (f"{rec['model']} {rec['start']}: {rec['jump_height']:.5f} m "
+            f"({100 * rec['fraction_of_optimum']:.2f} % of the optimum; start "
+            f"{100 * rec['start_jump_height'] / rec['optimum_jump_height']:.2f} %), "
+            f"{rec['evaluations']} evals, {rec['wall_s']:.0f} s")  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--models", nargs="+", default=["B"])
-    ap.add_argument(
-        "--starts", nargs="+", default=["warm", "schedule", "polish"], choices=list(SIGMAS)
-    )
-    ap.add_argument("--max-evals", type=int, default=20000)
-    ap.add_argument("--out", type=Path, default=OUT_DIR)
-    args = ap.parse_args(argv)
-    if args.max_evals < 1:
-        ap.error(f"--max-evals must be >= 1, got {args.max_evals}")
-    args.out.mkdir(parents=True, exist_ok=True)
-    for model in args.models:
-        for k, start in enumerate(args.starts):
-            path = args.out / f"{model}-{start}.json"
-            if path.exists():
-                print(f"{path} done; skipped")
-                continue
-            rec = search(model, start, seed=k, max_evals=args.max_evals)
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text(json.dumps(rec, indent=1) + "\n")
-            tmp.replace(path)
-            print(f"{model} {start}: {rec['jump_height']:.5f} m "
-                  f"({100 * rec['fraction_of_optimum']:.2f} % of the optimum; start "
-                  f"{100 * rec['start_jump_height'] / rec['optimum_jump_height']:.2f} %), "
-                  f"{rec['evaluations']} evals, {rec['wall_s']:.0f} s")  # fmt: skip
-    return 0
+    starts = ("warm", "schedule", "polish")  # narrow: by hand (--starts narrow)
+    return search_cli(argv, __doc__, search, summary, "B", starts, 20000, OUT_DIR, SIGMAS)
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from envs.ankle.params import MODELS
 from envs.ankle.simulator import AnkleSimulator
 
 NODES = 24
@@ -155,27 +156,55 @@ def heel_returns(sim: AnkleSimulator, x: np.ndarray, lean_deg: float) -> int:
     return int(np.sum(flat[1:] & ~flat[:-1]))
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--models", nargs="+", default=["A", "B", "C"])
-    ap.add_argument("--starts", nargs="+", default=list(STARTS))
-    ap.add_argument("--max-evals", type=int, default=5000)
-    ap.add_argument("--out", type=Path, default=OUT_DIR)
-    args = ap.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    for model in args.models:
-        for k, name in enumerate(args.starts):
-            path = args.out / f"{model}-{name}.json"
+def search_each(models, starts, out: Path, run, describe) -> None:
+    """``run(model, start, k)`` for each model and the k-th start, each record written
+    atomically to ``out/<model>-<start>.json`` and described by ``describe(record)``; a start
+    whose record exists is skipped, so a killed search resumes where it stopped."""
+    out.mkdir(parents=True, exist_ok=True)
+    for model in models:
+        for k, start in enumerate(starts):
+            path = out / f"{model}-{start}.json"
             if path.exists():
                 print(f"{path} done; skipped")
                 continue
-            rec = search(model, name, seed=k, max_evals=args.max_evals)
+            rec = run(model, start, k)
             tmp = path.with_suffix(".tmp")
             tmp.write_text(json.dumps(rec, indent=1) + "\n")
             tmp.replace(path)
-            print(f"{model} {name}: {rec['jump_height']:.5f} m, {rec['evaluations']} evals, "
-                  f"{rec['wall_s']:.0f} s, heel returns {rec['heel_returns']}")  # fmt: skip
+            print(describe(rec))
+
+
+def summary(rec: dict) -> str:
+    """One line on a finished start."""
+    return (f"{rec['model']} {rec['start']}: {rec['jump_height']:.5f} m, "
+            f"{rec['evaluations']} evals, {rec['wall_s']:.0f} s, heel returns "
+            f"{rec['heel_returns']}")  # fmt: skip
+
+
+def search_cli(argv, doc: str, search, summary, models, starts, max_evals: int, out: Path,
+               known=None) -> int:  # fmt: skip
+    """The command line of a search over models and named starts: ``search(model, start,
+    seed, max_evals)`` per start (``search_each``), with ``--models``, ``--starts`` (among
+    ``known``, default ``starts``), ``--max-evals`` and ``--out`` defaulting to the given
+    values."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
+    ap.add_argument("--models", nargs="+", default=list(models), choices=list(MODELS))
+    ap.add_argument("--starts", nargs="+", default=list(starts), choices=list(known or starts))
+    ap.add_argument("--max-evals", type=int, default=max_evals)
+    ap.add_argument("--out", type=Path, default=out)
+    args = ap.parse_args(argv)
+    if args.max_evals < 1:
+        ap.error(f"--max-evals must be >= 1, got {args.max_evals}")
+
+    def run(model, start, k):
+        return search(model, start, seed=k, max_evals=args.max_evals)
+
+    search_each(args.models, args.starts, args.out, run, summary)
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return search_cli(argv, __doc__, search, summary, "ABC", STARTS, 5000, OUT_DIR)
 
 
 if __name__ == "__main__":
