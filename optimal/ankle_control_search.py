@@ -6,7 +6,7 @@ realise a piecewise-constant excitation on that grid.  The shipped reference's
 physics-step search records averaged over each control step; model B's reaches 96.1 % of its
 physics-step optimum.  This search asks how much of the rest the grid itself costs: CMA-ES
 (the ``cma`` package) scored by the pymunk jumper exactly as the env steps it
-(``tests/test_ankle_control_search.py`` checks that), from two kinds of start:
+(``tests/test_ankle_control_search.py`` checks that), from these starts:
 
 * ``warm``, ``narrow``: over the ``N_CONTROL`` held levels in [0, 1] (1 after them, as the
   reference), from the shipped ``excitation_control``;
@@ -28,9 +28,9 @@ from pathlib import Path
 import numpy as np
 
 from envs.ankle.simulator import AnkleSimulator
-from optimal.ankle_search import FAIL, search_cli
+from optimal.ankle import CONTROL_DT_S, per_step_mean, search_records
+from optimal.ankle_search import FAIL, NODES, T_MAX_S, decode, search_cli
 
-CONTROL_DT_S = 0.01  # the env's default control step (envs.ankle.env)
 N_CONTROL = 200  # 2 s of control steps, the shipped excitation_control's length
 OUT_DIR = Path("runs/ankle_control_search")
 # CMA-ES's initial step per start
@@ -53,9 +53,6 @@ def evaluate(sim: AnkleSimulator, levels: np.ndarray, lean_deg: float) -> float:
 
 def start_point(model: str, start: str, ref) -> tuple[np.ndarray, Callable]:
     """A start's initial CMA-ES mean and its map from a point to the held levels."""
-    from optimal.ankle import per_step_mean, search_records
-    from optimal.ankle_search import NODES, T_MAX_S, decode
-
     if start in ("warm", "narrow"):
         x0 = np.asarray(ref.excitation_control[:N_CONTROL], float)
         return np.concatenate([x0, np.ones(N_CONTROL - len(x0))]), np.asarray
