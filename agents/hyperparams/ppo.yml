@@ -135,7 +135,7 @@ Jump-v0-entropy-anneal:
 
 # Exploration remedy, no reference used: Jump-v0-entropy's bonus held while its seeds find the
 # countermovement, then annealed to 0 so that the found movement can narrow to its timing.
-Jump-v0-entropy-hold:
+Jump-v0-entropy-hold: &jump_entropy_hold
   <<: *jump_ppo
   base_env: Jump-v0
   n_timesteps: 2000000    # the issue's PPO budget, as Jump-v0-entropy-anneal
@@ -145,6 +145,12 @@ Jump-v0-entropy-hold:
   policy_kwargs:
     net_arch: [128, 128]
     log_std_init: 0.0
+
+# Exploration remedy, no reference used: Jump-v0-entropy-hold with GAE's trace spanning the
+# episode, so that the critic's error does not bias the worth of relaxing longer (Schulman 2016).
+Jump-v0-entropy-hold-lambda:
+  <<: *jump_entropy_hold
+  gae_lambda: 0.99        # 1/(1-0.99) = 100 steps, the episode; 0.95's 20 steps < the 34-step relax
 
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
