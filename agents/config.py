@@ -36,6 +36,7 @@ NON_ALGO_KEYS = (
     "best_model_metric",
     "save_replay_buffer",
     "vec_env",
+    "pink_noise",
 )
 # Algorithm keywords that must be plain numbers (SB3 would fail on them only while training).
 _REAL_KEYS = ("gamma", "gae_lambda", "tau", "vf_coef", "max_grad_norm")
@@ -128,6 +129,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     can be made with ``env_kwargs``.
     """
     from agents.callbacks import BEST_MODEL_METRICS
+    from agents.pink_noise import check_pink_noise
     from agents.scoring import ACTION_MAPS
 
     params = set(inspect.signature(algo_class(algo).__init__).parameters) - {"self", "policy"}
@@ -152,6 +154,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
         raise ValueError(f"unknown action_map {cfg['action_map']!r}; known: {ACTION_MAPS}")
     _check_reference_starts(cfg.get("reference_starts"))
     _check_ent_coef_anneal(algo, cfg)
+    check_pink_noise(algo, cfg)
     from agents.env_factory import START_WRAPPERS
 
     starts = [k for k in START_WRAPPERS if cfg.get(k)]

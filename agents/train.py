@@ -113,12 +113,14 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
     replay buffer."""
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from agents.pink_noise import install_pink_noise
+
     algo_cls = algo_class(algo)
     if state is None:
         norm = normalize_kwargs(cfg)
         if norm is not None:
             venv = VecNormalize(venv, gamma=cfg.get("gamma", 0.99), **norm)
-        return algo_cls(
+        model = algo_cls(
             cfg.get("policy", "MlpPolicy"),
             venv,
             seed=seed,
@@ -126,6 +128,9 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
             tensorboard_log=str(run_dir / "tb"),
             **algo_kwargs(cfg),
         )
+        if cfg.get("pink_noise"):
+            install_pink_noise(model, cfg, seed, 0)
+        return model
     if state.vecnormalize is not None:
         venv = VecNormalize.load(str(state.vecnormalize), venv)
     model = algo_cls.load(
@@ -133,6 +138,8 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
     )
     if state.replay_buffer is not None and hasattr(model, "load_replay_buffer"):
         model.load_replay_buffer(str(state.replay_buffer))
+    if cfg.get("pink_noise"):
+        install_pink_noise(model, cfg, seed, state.steps)
     print(f"resuming {run_dir} from {state.model.name} ({state.steps} steps)")
     return model
 

@@ -49,7 +49,7 @@ RodJump-v0-random-start:
   env_kwargs:
     start_angle_range: [0.0, 1.55]   # see ppo.yml
 
-Jump-v0:
+Jump-v0: &jump_sac
   # The issue allows 300k; the earlier model's seeds were within 2.1 points of their 300k score
   # at 150k (docs/rl-jump.md), and three seeds of 150k fit a session.
   n_timesteps: 150000
@@ -73,6 +73,18 @@ Jump-v0:
     net_arch: [128, 128]
     optimizer_kwargs: {foreach: true}  # torch's multi-tensor Adam: ~18 % less time a step here
   env_kwargs: {}
+
+# Exploration remedy, no reference used: rollout noise pink along the episode (Eberhard et al.
+# 2023, agents.pink_noise), so a relaxed stretch can last the optimum's 34 control steps.
+Jump-v0-pink:
+  <<: *jump_sac
+  base_env: Jump-v0
+  # Undiscounted: under 0.99 the quick push is worth more than the optimum (docs/discounting.md).
+  gamma: 1.0
+  time_feature: true      # with gamma 1 the time limit is part of the state, as the ankle's SAC
+  replay_buffer_kwargs: {handle_timeout_termination: false}  # truncations are terminals
+  ent_coef: auto_0.01     # from 1 it took ~70k steps to fall to its working ~1e-4 (docs/rl-jump.md)
+  pink_noise: true
 
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_sac

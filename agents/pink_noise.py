@@ -1,0 +1,98 @@
+"""Pink exploration noise for the off-policy algorithms (config key ``pink_noise: true``).
+
+Eberhard, Hollenstein, Pinneri & Martius (2023), "Pink noise is all you need: colored noise
+exploration in deep reinforcement learning" (ICLR): the policy's Gaussian samples are drawn
+with noise whose power falls as 1/f along the episode instead of independently at every step,
+so that a deviation can last for tens of control steps, as relaxing before a countermovement
+does, and still reach every step's scale.  The noise process is the paper's own package
+(pink-noise-rl, ``pink.cnrl.ColoredNoiseProcess``); this module is where it enters SB3.
+
+Only the rollout's samples are pink.  SAC, TQC and CrossQ draw their training samples (the
+actor's loss, the next actions of the critic's target) through ``log_prob_from_params``; those
+stay white and independent across the batch, so the losses are the algorithm's own.  (The
+package's ``PinkNoiseDist`` draws one pink vector for a whole training batch there as well, and
+its training draws advance the rollout's noise sequence.)  The deterministic action, which
+evaluation and the saved model use, is the mean, as without it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution
+
+PINK_BETA = 1.0  # the power-law exponent of pink noise, PSD ~ 1/f^beta (Eberhard et al. 2023)
+
+
+class PinkRolloutNoise(SquashedDiagGaussianDistribution):
+    """SAC's tanh-squashed Gaussian, its rollout samples driven by one pink noise sequence per
+    env and action dimension, each ``seq_len`` control steps long (then a new one starts)."""
+
+    def __init__(self, action_dim: int, n_envs: int, seq_len: int, rng: np.random.Generator):
+        from pink.cnrl import ColoredNoiseProcess
+
+        super().__init__(action_dim)
+        self.n_envs = n_envs
+        self.process = ColoredNoiseProcess(
+            beta=PINK_BETA, size=(n_envs, action_dim, seq_len), rng=rng
+        )
+
+    def actions_from_params(
+        self, mean_actions: th.Tensor, log_std: th.Tensor, deterministic: bool = False
+    ) -> th.Tensor:
+        self.proba_distribution(mean_actions, log_std)
+        if deterministic:
+            return self.mode()
+        if mean_actions.shape[0] != self.n_envs:
+            raise ValueError(
+                f"pink rollout noise is drawn for {self.n_envs} envs, got a batch of "
+                f"{mean_actions.shape[0]} observations"
+            )
+        noise = th.as_tensor(self.process.sample(), dtype=mean_actions.dtype)
+        self.gaussian_actions = self.distribution.mean + self.distribution.stddev * noise
+        return th.tanh(self.gaussian_actions)
+
+    def log_prob_from_params(
+        self, mean_actions: th.Tensor, log_std: th.Tensor
+    ) -> tuple[th.Tensor, th.Tensor]:
+        self.proba_distribution(mean_actions, log_std)
+        actions = super().sample()  # white, reparameterised: the training losses' own samples
+        return actions, self.log_prob(actions, self.gaussian_actions)
+
+
+def check_pink_noise(algo: str, cfg: dict[str, Any]) -> None:
+    """``pink_noise``: absent, or a bool; true only for an off-policy algorithm without gSDE."""
+    from agents.config import OFF_POLICY
+
+    value = cfg.get("pink_noise", False)
+    if not isinstance(value, bool):
+        raise ValueError(f"pink_noise must be true or false, got {value!r}")
+    if not value:
+        return
+    if algo not in OFF_POLICY:
+        raise ValueError(f"pink_noise is rollout noise for {OFF_POLICY}; the algo is {algo!r}")
+    if cfg.get("use_sde"):
+        raise ValueError("pink_noise and use_sde both set the exploration noise; choose one")
+
+
+def install_pink_noise(model, cfg: dict[str, Any], seed: int, steps_done: int) -> None:
+    """Give ``model``'s actor pink rollout noise, one sequence an episode long (the env's time
+    limit in control steps, Eberhard et al.'s choice), seeded by the run's seed and the steps
+    already done, so that a resumed run draws the same noise on every rerun."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401  (registers the ids)
+    from agents.scoring import episode_steps
+
+    env = gym.make(cfg["base_env"], max_episode_steps=-1, **(cfg.get("env_kwargs") or {}))
+    seq_len = episode_steps(env)
+    env.close()
+    actor = model.policy.actor
+    actor.action_dist = PinkRolloutNoise(
+        int(np.prod(model.action_space.shape)),
+        model.n_envs,
+        seq_len,
+        np.random.default_rng([seed, steps_done]),
+    )
