@@ -122,3 +122,19 @@ AnkleJump-v0-B:
 AnkleJump-v0-C:
   <<: *ankle_sac
   env_kwargs: {model: C}
+
+# Exploration remedy, no reference used: each torque model's SAC with Jump-v0-pink's pink
+# rollout noise (agents.pink_noise): the ankle optimum waits ~0.9 s relaxed before it pushes.
+AnkleJump-v0-A-pink:
+  <<: *ankle_sac
+  pink_noise: true
+
+AnkleJump-v0-B-pink:
+  <<: *ankle_sac
+  pink_noise: true
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-pink:
+  <<: *ankle_sac
+  pink_noise: true
+  env_kwargs: {model: C}
