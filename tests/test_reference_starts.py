@@ -227,3 +227,17 @@ def test_action_saturation_counts_the_samples_clipped_past_the_box():
     # Most samples are clipped exactly where the mean itself lies outside [-1, 1].
     assert np.array_equal(p > 0.5, np.abs(mu) > 1.0)
     assert (np.abs(mu) > 1.0).any() and (np.abs(mu) < 1.0).any()
+
+
+def test_graded_excitation_replays_a_policy_open_loop_to_its_height():
+    mod = script("graded_excitation")
+    tr = script("seed_diagnosis").policy_trace(ROOT / "agents/pretrained/Jump-v0-ppo")
+    heights = mod.rounded_heights(tr["u"], {})
+    assert heights["as the policy"] == tr["info"]["jump_height"]  # the same env, open loop
+    assert len(heights) == 2 + 8
+    # Rounding a muscle already at 0 or 1 at every step changes nothing.
+    exact = [m for m in range(8) if np.array_equal(tr["u"][:, m], np.round(tr["u"][:, m]))]
+    from envs.jumper.muscle_params import MUSCLES
+
+    for m in exact:
+        assert heights[f"{MUSCLES[m]} rounded"] == heights["as the policy"]
