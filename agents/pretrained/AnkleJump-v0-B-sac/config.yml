@@ -1,7 +1,7 @@
-config_name: AnkleJump-v0-B
+config_name: AnkleJump-v0-B-pink
 env_id: AnkleJump-v0
 algo: sac
-seed: 1
+seed: 0
 timesteps: 150000
 hyperparams:
   base_env: AnkleJump-v0
@@ -34,10 +34,11 @@ hyperparams:
     use_sde: false
   env_kwargs:
     model: B
+  pink_noise: true
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 5bdb1947191dcd3d29faab1af33a8a950ffe5041 (dirty)
-command: python -m agents.train --env AnkleJump-v0-B --algo sac --seed 1 --timesteps
+git_revision: e317a6e19b98c16cc6dc03c97825d81bc7608eb4 (dirty)
+command: python -m agents.train --env AnkleJump-v0-B-pink --algo sac --seed 0 --timesteps
   150000

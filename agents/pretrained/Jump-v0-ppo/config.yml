@@ -1,7 +1,7 @@
-config_name: Jump-v0-entropy-hold
+config_name: Jump-v0-entropy-hold-lambda
 env_id: Jump-v0
 algo: ppo
-seed: 0
+seed: 2
 timesteps: 2000000
 hyperparams:
   n_timesteps: 2000000
@@ -11,7 +11,7 @@ hyperparams:
   n_steps: 256
   batch_size: 256
   gamma: 1.0
-  gae_lambda: 0.95
+  gae_lambda: 0.99
   n_epochs: 10
   ent_coef: 0.01
   learning_rate: 0.0003
@@ -30,6 +30,6 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: b8f727742702fd981792d5e0e21cfe9486cd4f0e
-command: python -m agents.train --env Jump-v0-entropy-hold --algo ppo --seed 0 --timesteps
-  2000000
+git_revision: f4211b11e205a26a09f77a0c1e14083f87319d63 (dirty)
+command: python -m agents.train --env Jump-v0-entropy-hold-lambda --algo ppo --seed
+  2 --timesteps 2000000

@@ -1,7 +1,7 @@
-config_name: Jump-v0
+config_name: Jump-v0-pink
 env_id: Jump-v0
 algo: sac
-seed: 1
+seed: 2
 timesteps: 150000
 hyperparams:
   n_timesteps: 150000
@@ -11,12 +11,12 @@ hyperparams:
   learning_rate: 0.0003
   buffer_size: 300000
   batch_size: 256
-  gamma: 0.99
+  gamma: 1.0
   tau: 0.005
   train_freq: 2
   gradient_steps: 1
   learning_starts: 5000
-  ent_coef: auto
+  ent_coef: auto_0.01
   n_steps: 5
   normalize:
     norm_obs: true
@@ -30,9 +30,16 @@ hyperparams:
     use_sde: false
   env_kwargs: {}
   base_env: Jump-v0
+  time_feature: true
+  replay_buffer_kwargs:
+    handle_timeout_termination: false
+    n_steps: 5
+    gamma: 1.0
+  pink_noise: true
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: d1ddc4cbc7fe37af39611e0d2b104e8332247a1f (dirty)
-command: python -m agents.train --env Jump-v0 --algo sac --seed 1 --timesteps 150000
+git_revision: f4211b11e205a26a09f77a0c1e14083f87319d63 (dirty)
+command: python -m agents.train --env Jump-v0-pink --algo sac --seed 2 --timesteps
+  150000
