@@ -128,19 +128,17 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
             tensorboard_log=str(run_dir / "tb"),
             **algo_kwargs(cfg),
         )
-        if cfg.get("pink_noise"):
-            install_pink_noise(model, cfg, seed, 0)
-        return model
-    if state.vecnormalize is not None:
-        venv = VecNormalize.load(str(state.vecnormalize), venv)
-    model = algo_cls.load(
-        str(state.model), env=venv, seed=seed, tensorboard_log=str(run_dir / "tb")
-    )
-    if state.replay_buffer is not None and hasattr(model, "load_replay_buffer"):
-        model.load_replay_buffer(str(state.replay_buffer))
+    else:
+        if state.vecnormalize is not None:
+            venv = VecNormalize.load(str(state.vecnormalize), venv)
+        model = algo_cls.load(
+            str(state.model), env=venv, seed=seed, tensorboard_log=str(run_dir / "tb")
+        )
+        if state.replay_buffer is not None and hasattr(model, "load_replay_buffer"):
+            model.load_replay_buffer(str(state.replay_buffer))
+        print(f"resuming {run_dir} from {state.model.name} ({state.steps} steps)")
     if cfg.get("pink_noise"):
-        install_pink_noise(model, cfg, seed, state.steps)
-    print(f"resuming {run_dir} from {state.model.name} ({state.steps} steps)")
+        install_pink_noise(model, cfg, seed, 0 if state is None else state.steps)
     return model
 
 

@@ -42,7 +42,7 @@ def test_rollout_noise_is_correlated_along_the_episode_and_seeded():
     model = _sac()
     assert isinstance(model.policy.actor.action_dist, PinkRolloutNoise)
     assert model.policy.actor.action_dist.process.time_steps == 200  # Jump-v0's 2 s at 10 ms
-    obs = model.observation_space.sample() * 0
+    obs = np.zeros(model.observation_space.shape, np.float32)
     noise = _gaussian_noise(model, obs, 200)
     lag1 = np.mean([np.corrcoef(noise[:-1, j], noise[1:, j])[0, 1] for j in range(8)])
     assert lag1 > 0.5, lag1  # white noise: ~0
@@ -68,7 +68,7 @@ def test_training_samples_are_white_and_leave_the_rollout_sequence_alone():
 
 def test_the_deterministic_action_is_the_mean():
     model = _sac()
-    obs = model.observation_space.sample() * 0
+    obs = np.zeros(model.observation_space.shape, np.float32)
     pink, _ = model.predict(obs, deterministic=True)
     white = SAC("MlpPolicy", model.env, seed=0)
     white.policy.load_state_dict(model.policy.state_dict())
@@ -76,19 +76,16 @@ def test_the_deterministic_action_is_the_mean():
 
 
 @pytest.mark.parametrize(
-    ("algo", "change", "match"),
+    ("algo", "config", "change", "match"),
     [
-        ("sac", {"pink_noise": 1}, "pink_noise must be true or false, got 1"),
-        ("sac", {"use_sde": True}, "pink_noise and use_sde"),
-        ("ppo", {}, "the algo is 'ppo'"),
+        ("sac", "Jump-v0-pink", {"pink_noise": 1}, "pink_noise must be true or false, got 1"),
+        ("sac", "Jump-v0-pink", {"use_sde": True}, "pink_noise and use_sde"),
+        ("ppo", "Jump-v0", {"pink_noise": True}, "the algo is 'ppo'"),
     ],
 )
-def test_pink_noise_refused_where_it_does_not_apply(algo, change, match):
-    cfg = {**load_config("ppo", "Jump-v0"), "pink_noise": True, **change}
-    if algo == "sac":
-        cfg = {**load_config("sac", "Jump-v0-pink"), **change}
+def test_pink_noise_refused_where_it_does_not_apply(algo, config, change, match):
     with pytest.raises(ValueError, match=match):
-        check_config(algo, cfg, 1000)
+        check_config(algo, {**load_config(algo, config), **change}, 1000)
 
 
 def test_a_pink_run_trains_and_resumes(tmp_path):

@@ -232,12 +232,11 @@ def test_action_saturation_counts_the_samples_clipped_past_the_box():
 def test_graded_excitation_replays_a_policy_open_loop_to_its_height():
     mod = script("graded_excitation")
     tr = script("seed_diagnosis").policy_trace(ROOT / "agents/pretrained/Jump-v0-ppo")
-    heights = mod.rounded_heights(tr["u"], {})
-    assert heights["as the policy"] == tr["info"]["jump_height"]  # the same env, open loop
+    assert mod.open_loop_height(tr["u"], {}) == tr["info"]["jump_height"]  # the same env
+    u = tr["u"].copy()
+    u[:, 7] = np.round(u[:, 7])  # GMAX given as 0 or 1 at every step
+    heights = mod.rounded_heights(u, {})
     assert len(heights) == 2 + 8
-    # Rounding a muscle already at 0 or 1 at every step changes nothing.
-    exact = [m for m in range(8) if np.array_equal(tr["u"][:, m], np.round(tr["u"][:, m]))]
-    from envs.jumper.muscle_params import MUSCLES
-
-    for m in exact:
-        assert heights[f"{MUSCLES[m]} rounded"] == heights["as the policy"]
+    assert heights["GMAX rounded"] == heights["as the policy"]  # rounding it changes nothing
+    # The shipped policy's graded TA start carries height (docs/jump-optimum.md).
+    assert heights["TA rounded"] < heights["as the policy"] - 1e-3
