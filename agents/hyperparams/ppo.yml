@@ -148,9 +148,18 @@ Jump-v0-entropy-hold: &jump_entropy_hold
 
 # Exploration remedy, no reference used: Jump-v0-entropy-hold with GAE's trace spanning the
 # episode, so that the critic's error does not bias the worth of relaxing longer (Schulman 2016).
-Jump-v0-entropy-hold-lambda:
+Jump-v0-entropy-hold-lambda: &jump_lambda
   <<: *jump_entropy_hold
   gae_lambda: 0.99        # 1/(1-0.99) = 100 steps, the episode; 0.95's 20 steps < the 34-step relax
+
+# The other two start postures (Domire & Challis 2007) with Jump-v0's best remedy so far.
+Jump-v0-preferred-lambda:
+  <<: *jump_lambda
+  env_kwargs: {posture: preferred}
+
+Jump-v0-deep-lambda:
+  <<: *jump_lambda
+  env_kwargs: {posture: deep}
 
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
