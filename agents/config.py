@@ -58,6 +58,27 @@ def algo_class(algo: str):
     return {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo]
 
 
+# Policies of this package, by the name a config gives (besides each algorithm's own aliases).
+CUSTOM_POLICIES = {"BetaMlpPolicy": ("ppo",)}  # agents.beta_policy; on-policy only
+
+
+def policy_class(algo: str, name: str):
+    """What a config's ``policy`` names: an SB3 alias (e.g. ``MlpPolicy``) is passed on as
+    the string; a policy of this package (``CUSTOM_POLICIES``) becomes its class."""
+    aliases = set(algo_class(algo).policy_aliases)
+    if name in aliases:
+        return name
+    if name in CUSTOM_POLICIES:
+        if algo not in CUSTOM_POLICIES[name]:
+            allowed = CUSTOM_POLICIES[name]
+            raise ValueError(f"policy {name!r} is for {allowed}; the algo is {algo!r}")
+        from agents.beta_policy import BetaMlpPolicy
+
+        return BetaMlpPolicy
+    known = sorted(aliases | set(CUSTOM_POLICIES))
+    raise ValueError(f"unknown policy {name!r} for {algo}; known: {known}")
+
+
 def load_config(algo: str, name: str) -> dict[str, Any]:
     """The hyperparameters of ``name`` in ``agents/hyperparams/<algo>.yml``."""
     if algo not in ALGOS:
@@ -145,6 +166,9 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
             raise ValueError(f"{key} must be a number, got {value!r}")
     _check_count("n_envs", cfg.get("n_envs"))
     _check_count("timesteps", timesteps)
+    custom = not isinstance(policy_class(algo, cfg.get("policy", "MlpPolicy")), str)
+    if custom and cfg.get("use_sde"):
+        raise ValueError(f"policy {cfg['policy']!r} has no gSDE; set use_sde: false")
     normalize_kwargs(cfg)
     algo_kwargs(cfg)
     metric = cfg.get("best_model_metric", "mean_return")

@@ -36,6 +36,7 @@ from agents.config import (
     algo_kwargs,
     normalize_kwargs,
     parse_overrides,
+    policy_class,
 )
 from agents.run_folder import (
     checkpoint_paths,
@@ -121,7 +122,7 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
         if norm is not None:
             venv = VecNormalize(venv, gamma=cfg.get("gamma", 0.99), **norm)
         model = algo_cls(
-            cfg.get("policy", "MlpPolicy"),
+            policy_class(algo, cfg.get("policy", "MlpPolicy")),
             venv,
             seed=seed,
             verbose=0,

@@ -33,6 +33,8 @@ def clipped_share(run: Path) -> dict:
     model, cfg, vecnorm = load_agent(run)
     if cfg["algo"] != "ppo":
         raise SystemExit(f"{run}: a {cfg['algo']} run; this measures PPO's clipped Gaussian")
+    if cfg["hyperparams"].get("policy", "MlpPolicy") != "MlpPolicy":
+        raise SystemExit(f"{run}: policy {cfg['hyperparams']['policy']}; its samples never clip")
     env = evaluation_env(cfg)
     obs, _ = env.reset(seed=0)
     p, means = [], []

@@ -161,6 +161,15 @@ Jump-v0-deep-lambda:
   <<: *jump_lambda
   env_kwargs: {posture: deep}
 
+# Exploration remedy, no reference used: Jump-v0-entropy-hold-lambda with a Beta policy on the
+# action box (Chou et al. 2017), so the entropy bonus holds the spread of the actions taken
+# (agents.beta_policy): its quick-push seed clipped 82 % of its Gaussian samples.
+Jump-v0-beta:
+  <<: *jump_lambda
+  policy: BetaMlpPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
 Jump-v0-gsde:
@@ -277,6 +286,23 @@ AnkleJump-v0-B-entropy:
 
 AnkleJump-v0-C-entropy:
   <<: *ankle_entropy
+  env_kwargs: {model: C}
+
+# Exploration remedy, no reference used: the entropy remedy with a Beta policy on the action
+# box (Chou et al. 2017; agents.beta_policy), as Jump-v0-beta: its samples clipped 74-96 %.
+AnkleJump-v0-A-beta: &ankle_beta
+  <<: *ankle_entropy
+  policy: BetaMlpPolicy
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-beta:
+  <<: *ankle_beta
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-beta:
+  <<: *ankle_beta
   env_kwargs: {model: C}
 
 # Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.
