@@ -240,3 +240,21 @@ def test_graded_excitation_replays_a_policy_open_loop_to_its_height():
     assert heights["GMAX rounded"] == heights["as the policy"]  # rounding it changes nothing
     # The shipped policy's graded TA start carries height (docs/jump-optimum.md).
     assert heights["TA rounded"] < heights["as the policy"] - 1e-3
+
+
+def test_action_saturation_measures_the_spread_of_a_beta_policy(tmp_path):
+    from agents.train import train
+
+    mod = script("action_saturation")
+    run = train(
+        "AnkleJump-v0-B-beta", "ppo", timesteps=2048, progress=False, seed=0,
+        run_root=tmp_path, eval_freq=1024, eval_episodes=1,
+    )  # fmt: skip
+    r = mod.clipped_share(run)
+    assert np.all(r["p"] == 0) and np.all(np.abs(r["mu"]) < 1.0)  # on the box, never clipped
+    # The Beta's own std (on [-1, 1]) is twice the std of the excitation sent (on [0, 1]).
+    np.testing.assert_allclose(r["spread"][-1], r["sigma"] / 2.0, rtol=0.1)
+    assert np.all(r["spread"] > 0.05)  # barely trained: still spread over the box
+    shipped = mod.clipped_share(ROOT / "agents/pretrained/AnkleJump-v0-B-ppo")
+    assert shipped["spread"].shape == shipped["p"].shape
+    assert np.all(shipped["spread"] <= 0.5 + 1e-9)  # an excitation in [0, 1] spreads <= 1/2
