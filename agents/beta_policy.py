@@ -48,7 +48,10 @@ class BetaDistribution(Distribution):
     def proba_distribution(self, params: th.Tensor) -> BetaDistribution:
         a, b = th.chunk(params, 2, dim=-1)
         self.low, self.width = self.low.to(params.device), self.width.to(params.device)
-        self.distribution = th.distributions.Beta(1.0 + F.softplus(a), 1.0 + F.softplus(b))
+        # alpha - 1 and beta - 1 kept apart: in float32, 1 + softplus(x) is exactly 1 for
+        # x < -16.6, and the mode's (alpha - 1) / (alpha + beta - 2) would then be 0 / 0.
+        self.alpha_less_1, self.beta_less_1 = F.softplus(a), F.softplus(b)
+        self.distribution = th.distributions.Beta(1.0 + self.alpha_less_1, 1.0 + self.beta_less_1)
         return self
 
     def _to_box(self, unit: th.Tensor) -> th.Tensor:
@@ -70,8 +73,11 @@ class BetaDistribution(Distribution):
         return self._to_box(unit)
 
     def mode(self) -> th.Tensor:
-        alpha, beta = self.distribution.concentration1, self.distribution.concentration0
-        return self._to_box((alpha - 1.0) / (alpha + beta - 2.0))
+        a, b = self.alpha_less_1, self.beta_less_1
+        total = a + b
+        # Where both underflow to 0 the Beta is uniform and has no mode: take the middle.
+        unit = th.where(total > 0, a / total.clamp_min(th.finfo(total.dtype).tiny), 0.5)
+        return self._to_box(unit)
 
     def actions_from_params(self, params: th.Tensor, deterministic: bool = False) -> th.Tensor:
         self.proba_distribution(params)

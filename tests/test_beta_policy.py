@@ -115,3 +115,16 @@ def test_an_unbounded_action_space_is_refused():
     box = spaces.Box(-np.inf, np.inf, (2,))
     with pytest.raises(ValueError, match="bounded Box action space"):
         BetaMlpPolicy(spaces.Box(-1, 1, (3,)), box, lambda _: 3e-4)
+
+
+def test_the_mode_stays_finite_where_alpha_and_beta_round_to_1():
+    # float32: 1 + softplus(-20) == 1 exactly; a policy pushed to the uniform Beta by the
+    # entropy bonus gave 0 / 0 = NaN here (a Jump-v0 run's evaluation, 1.6M steps in).
+    dist = _dist([[-20.0, -120.0, -21.0, -120.0]])
+    assert th.all(dist.distribution.concentration1 == 1.0)
+    assert th.all(dist.distribution.concentration0 == 1.0)
+    mode = dist.mode().numpy()[0]
+    sa, sb = np.log1p(np.exp(-20.0)), np.log1p(np.exp(-21.0))
+    expected_unit = [sa / (sa + sb), 0.5]  # softplus(-120) is 0 in float32 as well
+    np.testing.assert_allclose(mode, LOW + (HIGH - LOW) * np.array(expected_unit), rtol=1e-5)
+    assert np.all(np.isfinite(dist.log_prob(th.tensor([[0.0, 1.5]])).numpy()))
