@@ -15,6 +15,9 @@ Each action dimension is Beta(alpha, beta) on [low, high] of the action space, w
 above 1, so the density is unimodal and vanishes at the bounds).  The deterministic action is
 the mode, (alpha - 1) / (alpha + beta - 2), as SB3's Gaussian's is its mean; it reaches a
 bound as one of the two parameters falls to 1, so a bang-bang excitation is reachable.
+
+Measured (docs/rl-exploration.md): it did not help.  Every Jump-v0 seed still pushes at once,
+and the excitations it sends are no more spread than the clipped Gaussian's were.
 """
 
 from __future__ import annotations

@@ -58,24 +58,22 @@ def algo_class(algo: str):
     return {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo]
 
 
-# Policies of this package, by the name a config gives (besides each algorithm's own aliases).
-CUSTOM_POLICIES = {"BetaMlpPolicy": ("ppo",)}  # agents.beta_policy; on-policy only
+BETA_POLICY = "BetaMlpPolicy"  # agents.beta_policy: PPO's Beta policy on the action box
 
 
 def policy_class(algo: str, name: str):
     """What a config's ``policy`` names: an SB3 alias (e.g. ``MlpPolicy``) is passed on as
-    the string; a policy of this package (``CUSTOM_POLICIES``) becomes its class."""
+    the string; ``BetaMlpPolicy`` (PPO only) becomes its class."""
     aliases = set(algo_class(algo).policy_aliases)
     if name in aliases:
         return name
-    if name in CUSTOM_POLICIES:
-        if algo not in CUSTOM_POLICIES[name]:
-            allowed = CUSTOM_POLICIES[name]
-            raise ValueError(f"policy {name!r} is for {allowed}; the algo is {algo!r}")
+    if name == BETA_POLICY:
+        if algo != "ppo":
+            raise ValueError(f"policy {name!r} is for ppo; the algo is {algo!r}")
         from agents.beta_policy import BetaMlpPolicy
 
         return BetaMlpPolicy
-    known = sorted(aliases | set(CUSTOM_POLICIES))
+    known = sorted(aliases | {BETA_POLICY})
     raise ValueError(f"unknown policy {name!r} for {algo}; known: {known}")
 
 
@@ -166,9 +164,10 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
             raise ValueError(f"{key} must be a number, got {value!r}")
     _check_count("n_envs", cfg.get("n_envs"))
     _check_count("timesteps", timesteps)
-    custom = not isinstance(policy_class(algo, cfg.get("policy", "MlpPolicy")), str)
-    if custom and cfg.get("use_sde"):
-        raise ValueError(f"policy {cfg['policy']!r} has no gSDE; set use_sde: false")
+    policy = cfg.get("policy", "MlpPolicy")
+    policy_class(algo, policy)  # an unknown name, or one for another algo, is refused here
+    if policy == BETA_POLICY and cfg.get("use_sde"):
+        raise ValueError(f"policy {policy!r} has no gSDE; set use_sde: false")
     normalize_kwargs(cfg)
     algo_kwargs(cfg)
     metric = cfg.get("best_model_metric", "mean_return")

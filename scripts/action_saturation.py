@@ -34,13 +34,13 @@ def clipped_share(run: Path) -> dict:
     import torch
     from scipy.stats import norm as gaussian
 
+    from agents.beta_policy import BetaDistribution
     from agents.env_factory import evaluation_env
     from agents.evaluate import agent_steps, load_agent
 
     model, cfg, vecnorm = load_agent(run)
     if cfg["algo"] != "ppo":
         raise SystemExit(f"{run}: a {cfg['algo']} run; this measures PPO's clipped Gaussian")
-    beta = cfg["hyperparams"].get("policy", "MlpPolicy") == "BetaMlpPolicy"
     env = evaluation_env(cfg)
     obs, _ = env.reset(seed=0)
     torch.manual_seed(0)
@@ -49,8 +49,8 @@ def clipped_share(run: Path) -> dict:
         o = torch.as_tensor(o, dtype=torch.float32)
         with torch.no_grad():
             dist = model.policy.get_distribution(o)
-            if beta:  # the Beta's mean and std on the box [-1, 1]; nothing is clipped
-                mu = (dist.low + dist.width * dist.distribution.mean).numpy().ravel()
+            if isinstance(dist, BetaDistribution):  # its mean and std on the box; never clipped
+                mu = dist._to_box(dist.distribution.mean).numpy().ravel()
                 sigma = (dist.width * dist.distribution.stddev).numpy().ravel()
                 p.append(np.zeros_like(mu))
             else:

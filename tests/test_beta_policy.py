@@ -99,7 +99,7 @@ def test_a_beta_run_trains_and_resumes(tmp_path):
 @pytest.mark.parametrize(
     ("algo", "config", "change", "match"),
     [
-        ("sac", "Jump-v0-pink", {"policy": "BetaMlpPolicy"}, "is for \\('ppo',\\)"),
+        ("sac", "Jump-v0-pink", {"policy": "BetaMlpPolicy"}, "is for ppo; the algo is 'sac'"),
         ("ppo", "Jump-v0-beta", {"use_sde": True}, "has no gSDE"),
         ("ppo", "Jump-v0", {"policy": "BetaPolicy"}, "unknown policy 'BetaPolicy' for ppo"),
     ],
