@@ -170,6 +170,13 @@ Jump-v0-beta:
   policy_kwargs:
     net_arch: [128, 128]
 
+# Exploration remedy, no reference used: Jump-v0-entropy-hold-lambda with pink rollout noise
+# (Hollenstein et al. 2024; agents.pink_noise): every quick-push seed so far lacked a relaxed
+# phase held ~30 steps, which white noise all but never draws (docs/rl-exploration.md).
+Jump-v0-pink:
+  <<: *jump_lambda
+  pink_noise: true
+
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
 Jump-v0-gsde:
@@ -303,6 +310,21 @@ AnkleJump-v0-B-beta:
 
 AnkleJump-v0-C-beta:
   <<: *ankle_beta
+  env_kwargs: {model: C}
+
+# Exploration remedy, no reference used: the entropy remedy with pink rollout noise, as
+# Jump-v0-pink: the optimum's relaxed fall lasts ~0.9 s, 90 control steps.
+AnkleJump-v0-A-pink: &ankle_pink
+  <<: *ankle_entropy
+  pink_noise: true
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-pink:
+  <<: *ankle_pink
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-pink:
+  <<: *ankle_pink
   env_kwargs: {model: C}
 
 # Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.
