@@ -177,7 +177,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
         raise ValueError(f"unknown action_map {cfg['action_map']!r}; known: {ACTION_MAPS}")
     _check_reference_starts(cfg.get("reference_starts"))
     _check_ent_coef_anneal(algo, cfg)
-    check_pink_noise(algo, cfg)
+    check_pink_noise(cfg)
     from agents.env_factory import START_WRAPPERS
 
     starts = [k for k in START_WRAPPERS if cfg.get(k)]

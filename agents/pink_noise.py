@@ -99,20 +99,16 @@ class PinkGaussianRollout(DiagGaussianDistribution):
         return mean + self.distribution.stddev * self.sequences.draw(mean)
 
 
-def check_pink_noise(algo: str, cfg: dict[str, Any]) -> None:
-    """``pink_noise``: absent, or a bool; true only for PPO's Gaussian policy or an
-    off-policy algorithm, without gSDE."""
-    from agents.config import BETA_POLICY, OFF_POLICY
+def check_pink_noise(cfg: dict[str, Any]) -> None:
+    """``pink_noise``: absent, or a bool; true only for a Gaussian policy without gSDE (every
+    algorithm of ``agents.config.ALGOS`` has one)."""
+    from agents.config import BETA_POLICY
 
     value = cfg.get("pink_noise", False)
     if not isinstance(value, bool):
         raise ValueError(f"pink_noise must be true or false, got {value!r}")
     if not value:
         return
-    if algo not in (*OFF_POLICY, "ppo"):
-        raise ValueError(
-            f"pink_noise is rollout noise for ppo and {OFF_POLICY}; the algo is {algo!r}"
-        )
     if cfg.get("policy") == BETA_POLICY:
         raise ValueError(f"pink_noise drives a Gaussian; policy {BETA_POLICY!r} is a Beta")
     if cfg.get("use_sde"):

@@ -1,5 +1,5 @@
 """Pink rollout noise (agents.pink_noise): correlated in the rollout, white in training,
-the mean when deterministic, seeded, and refused where it does not apply."""
+the mean when deterministic, seeded, and refused where it does not apply; for SAC and PPO."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("pink")
 
 import torch as th
-from stable_baselines3 import SAC
+from stable_baselines3 import PPO, SAC
 
 from agents.config import check_config, load_config
-from agents.pink_noise import PinkRolloutNoise, install_pink_noise
+from agents.pink_noise import PinkGaussianRollout, PinkRolloutNoise, install_pink_noise
 
 
 def _sac(seed: int = 0, steps_done: int = 0) -> SAC:
@@ -80,7 +80,8 @@ def test_the_deterministic_action_is_the_mean():
     [
         ("sac", "Jump-v0-pink", {"pink_noise": 1}, "pink_noise must be true or false, got 1"),
         ("sac", "Jump-v0-pink", {"use_sde": True}, "pink_noise and use_sde"),
-        ("ppo", "Jump-v0", {"pink_noise": True}, "the algo is 'ppo'"),
+        ("ppo", "Jump-v0-pink", {"policy": "BetaMlpPolicy"}, "is a Beta"),
+        ("ppo", "Jump-v0-pink", {"use_sde": True}, "pink_noise and use_sde"),
     ],
 )
 def test_pink_noise_refused_where_it_does_not_apply(algo, config, change, match):
@@ -95,3 +96,74 @@ def test_a_pink_run_trains_and_resumes(tmp_path):
     run = train("Jump-v0-pink", "sac", timesteps=300, progress=False, **common)
     train("Jump-v0-pink", "sac", timesteps=600, progress=False, resume=run, **common)
     assert (run / "best_model.zip").exists()
+
+
+def _ppo(seed: int = 0, steps_done: int = 0) -> PPO:
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import envs  # noqa: F401
+
+    cfg = load_config("ppo", "Jump-v0-pink")
+    model = PPO("MlpPolicy", make_vec_env("Jump-v0", n_envs=4), seed=seed)
+    install_pink_noise(model, cfg, seed, steps_done)
+    return model
+
+
+def _ppo_rollout_noise(model: PPO, n: int) -> tuple[np.ndarray, list]:
+    """The standardised noise of ``n`` rollout steps of 4 envs at one observation, and each
+    step's (actions, stored log-probability, the Gaussian's log-probability)."""
+    obs = th.zeros((4, *model.observation_space.shape))
+    noise, steps = [], []
+    with th.no_grad():
+        for _ in range(n):
+            actions, _, log_prob = model.policy(obs)
+            dist = model.policy.get_distribution(obs).distribution
+            noise.append(((actions - dist.mean) / dist.stddev).numpy())
+            steps.append((actions, log_prob, dist.log_prob(actions).sum(dim=1)))
+    return np.array(noise), steps
+
+
+def test_ppo_rollout_noise_is_pink_and_seeded_and_its_log_prob_the_gaussians():
+    model = _ppo()
+    assert isinstance(model.policy.action_dist, PinkGaussianRollout)
+    noise, steps = _ppo_rollout_noise(model, 200)
+    lag1 = np.mean(
+        [np.corrcoef(noise[:-1, e, j], noise[1:, e, j])[0, 1] for e in range(4) for j in range(8)]
+    )
+    assert lag1 > 0.5, lag1  # white noise: ~0
+    assert abs(np.corrcoef(noise[:, 0].ravel(), noise[:, 1].ravel())[0, 1]) < 0.2  # envs apart
+    for _, stored, gaussian in steps:  # PPO's ratio is of the per-step Gaussian density
+        th.testing.assert_close(stored, gaussian)
+    np.testing.assert_array_equal(noise, _ppo_rollout_noise(_ppo(), 200)[0])
+    assert not np.allclose(noise, _ppo_rollout_noise(_ppo(steps_done=2048), 200)[0])
+
+
+def test_ppo_training_draws_no_noise_and_the_deterministic_action_is_the_mean():
+    model = _ppo()
+    before = model.policy.action_dist.process.idx
+    obs = th.zeros((256, *model.observation_space.shape))
+    actions = th.full((256, 8), 0.5)
+    _, log_prob, entropy = model.policy.evaluate_actions(obs, actions)
+    assert model.policy.action_dist.process.idx == before
+    assert log_prob.shape == (256,) and th.isfinite(entropy).all()
+    white = PPO("MlpPolicy", model.env, seed=0)
+    white.policy.load_state_dict(model.policy.state_dict())
+    one = np.zeros((4, *model.observation_space.shape), np.float32)
+    np.testing.assert_array_equal(
+        model.predict(one, deterministic=True)[0], white.predict(one, deterministic=True)[0]
+    )
+
+
+def test_a_pink_ppo_run_is_bit_for_bit_from_its_seed_and_resumes(tmp_path):
+    from agents.train import train
+
+    common = {"seed": 0, "eval_freq": 512, "eval_episodes": 1, "progress": False}
+    runs = [
+        train("Jump-v0-pink", "ppo", timesteps=1024, run_root=tmp_path / name, **common)
+        for name in ("a", "b")
+    ]
+    weights = [PPO.load(run / "final_model").policy.state_dict() for run in runs]
+    for key, value in weights[0].items():
+        assert th.equal(value, weights[1][key]), key
+    train("Jump-v0-pink", "ppo", timesteps=2048, resume=runs[0], run_root=tmp_path / "a", **common)
+    assert PPO.load(runs[0] / "final_model").num_timesteps == 2048
