@@ -9,6 +9,7 @@ usage error that names it, not a traceback and a half-made run.
 from __future__ import annotations
 
 import inspect
+import math
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +38,7 @@ NON_ALGO_KEYS = (
     "save_replay_buffer",
     "vec_env",
     "pink_noise",
+    "action_mean_init",
 )
 # Algorithm keywords that must be plain numbers (SB3 would fail on them only while training).
 _REAL_KEYS = ("gamma", "gae_lambda", "tau", "vf_coef", "max_grad_norm")
@@ -178,12 +180,26 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     _check_reference_starts(cfg.get("reference_starts"))
     _check_ent_coef_anneal(algo, cfg)
     check_pink_noise(cfg)
+    _check_action_mean_init(algo, cfg)
     from agents.env_factory import START_WRAPPERS
 
     starts = [k for k in START_WRAPPERS if cfg.get(k)]
     if cfg.get("vec_env") == "native" and starts:
         raise ValueError(f"vec_env 'native' takes no start wrappers; the config sets {starts}")
     _check_env(cfg["base_env"], cfg.get("env_kwargs") or {})
+
+
+def _check_action_mean_init(algo: str, cfg: dict[str, Any]) -> None:
+    """``action_mean_init``: absent, or a number, for PPO's Gaussian policy."""
+    if "action_mean_init" not in cfg:
+        return
+    value = cfg["action_mean_init"]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"action_mean_init must be a finite number, got {value!r}")
+    if algo != "ppo":
+        raise ValueError(f"action_mean_init sets PPO's Gaussian mean; the algo is {algo!r}")
+    if cfg.get("policy") == BETA_POLICY:
+        raise ValueError(f"action_mean_init sets a Gaussian's mean; {BETA_POLICY!r} is a Beta")
 
 
 def _check_reference_starts(spec: Any) -> None:

@@ -138,9 +138,21 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
         if state.replay_buffer is not None and hasattr(model, "load_replay_buffer"):
             model.load_replay_buffer(str(state.replay_buffer))
         print(f"resuming {run_dir} from {state.model.name} ({state.steps} steps)")
+    if state is None and "action_mean_init" in cfg:
+        set_action_mean(model, float(cfg["action_mean_init"]))
     if cfg.get("pink_noise"):
         install_pink_noise(model, cfg, seed, 0 if state is None else state.steps)
     return model
+
+
+def set_action_mean(model, value: float) -> None:
+    """Start a new PPO policy's Gaussian mean at ``value`` in every action dimension: the
+    output layer's bias, its weights kept (SB3 initialises them orthogonal with gain 0.01, so
+    the mean stays within a few hundredths of ``value`` over the observations)."""
+    import torch as th
+
+    with th.no_grad():
+        model.policy.action_net.bias.fill_(value)
 
 
 def _save_final(model, run_dir: Path, cfg: dict[str, Any], steps: int, wall: float) -> None:

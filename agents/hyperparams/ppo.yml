@@ -177,6 +177,13 @@ Jump-v0-pink:
   <<: *jump_lambda
   pink_noise: true
 
+# Exploration remedy, no reference used: Jump-v0-entropy-hold-lambda with its policy starting
+# near rest (excitation 0 for 84 % of samples), not at half excitation, where no stochastic
+# episode sinks 5 cm; from -2 (std 1) 13 % do (scripts/exploration_reach.py).
+Jump-v0-rest-init:
+  <<: *jump_lambda
+  action_mean_init: -2.0
+
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
 Jump-v0-gsde:
