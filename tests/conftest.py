@@ -9,8 +9,10 @@ environment missing from it gets the defaults of ``EnvCase``.
 
 from __future__ import annotations
 
+import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -24,6 +26,15 @@ import envs  # noqa: F401  (registers the environments)
 INFO_KEYS = frozenset({"phase", "time", "grf", "height_function"})
 #: Keys added to the info dict of the last step of an episode, in every environment.
 FINAL_INFO_KEYS = frozenset({"apex_height", "lift_off_time"})
+
+
+def script(name: str):
+    """``scripts/<name>.py`` loaded as a module (the scripts are not a package)."""
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location(name, root / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def registered_env_ids() -> list[str]:

@@ -3,7 +3,6 @@ optimum, the curriculum annealed to the true start."""
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import gymnasium as gym
@@ -13,16 +12,9 @@ import pytest
 import envs  # noqa: F401
 from agents.wrappers import ReferenceStarts
 from optimal.reference import load_reference
+from tests.conftest import script
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def script(name: str):
-    """``scripts/<name>.py`` loaded as a module (the scripts are not a package)."""
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _finish_with_reference(env: ReferenceStarts, ref, start_step: int) -> dict:

@@ -1,0 +1,84 @@
+"""Where PPO's exploration starts and what it reaches: the rest-start initialisation
+(``action_mean_init``, agents.train.set_action_mean) and scripts/exploration_reach.py."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import torch as th
+from stable_baselines3 import PPO
+
+from agents.config import check_config, load_config
+from tests.conftest import script
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "agents/pretrained/Jump-v0-ppo"
+
+
+def test_action_mean_init_starts_the_gaussian_mean_there_and_keeps_its_weights():
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import envs  # noqa: F401
+    from agents.train import set_action_mean
+
+    model = PPO("MlpPolicy", make_vec_env("Jump-v0", n_envs=1), seed=0)
+    weights = model.policy.action_net.weight.clone()
+    set_action_mean(model, -2.0)
+    assert th.equal(model.policy.action_net.weight, weights)
+    shape = (64, *model.observation_space.shape)
+    obs = th.as_tensor(np.random.default_rng(0).normal(size=shape), dtype=th.float32)
+    mean = model.policy.get_distribution(obs).distribution.mean
+    assert th.all((mean > -2.1) & (mean < -1.9)), mean
+
+
+def test_a_rest_init_run_starts_at_rest_and_resumes(tmp_path):
+    from agents.train import train
+
+    common = {"seed": 0, "eval_freq": 512, "eval_episodes": 1, "progress": False}
+    run = train("Jump-v0-rest-init", "ppo", timesteps=1024, run_root=tmp_path, **common)
+    bias = PPO.load(run / "final_model").policy.action_net.bias
+    assert th.all(bias < -1.5), bias  # one update from -2; SB3's own start is 0
+    train("Jump-v0-rest-init", "ppo", timesteps=2048, resume=run, run_root=tmp_path, **common)
+    assert PPO.load(run / "final_model").num_timesteps == 2048
+
+
+@pytest.mark.parametrize(
+    ("algo", "config", "change", "match"),
+    [
+        ("ppo", "Jump-v0-rest-init", {"action_mean_init": "low"}, "got 'low'"),
+        ("ppo", "Jump-v0-rest-init", {"action_mean_init": float("nan")}, "got nan"),
+        ("ppo", "Jump-v0-rest-init", {"action_mean_init": True}, "got True"),
+        ("sac", "Jump-v0-pink", {"action_mean_init": -2.0}, "the algo is 'sac'"),
+        ("ppo", "Jump-v0-rest-init", {"policy": "BetaMlpPolicy"}, "is a Beta"),
+    ],
+)
+def test_action_mean_init_refused_where_it_does_not_apply(algo, config, change, match):
+    with pytest.raises(ValueError, match=match):
+        check_config(algo, {**load_config(algo, config), **change}, 1000)
+
+
+def test_exploration_reach_rows_are_seeded_and_start_from_the_deterministic_score():
+    import json
+
+    mod = script("exploration_reach")
+    rows = mod.reach(SHIPPED, None, episodes=3)
+    assert [r[4] for r in rows] == list(mod.NOISES)
+    recorded = json.loads((SHIPPED / "evaluation.json").read_text())
+    assert float(rows[0][3]) == pytest.approx(100 * recorded["fraction_of_optimal_mean"], abs=0.05)
+    assert mod.reach(SHIPPED, None, episodes=3) == rows
+    assert rows[0][5:] != rows[1][5:]  # white and pink episodes differ
+
+
+def test_exploration_reach_refuses_what_it_cannot_measure(tmp_path):
+    mod = script("exploration_reach")
+    with pytest.raises(SystemExit, match="no checkpoint at 123 steps"):
+        mod.reach(SHIPPED, 123, episodes=1)
+    with pytest.raises(SystemExit, match="sac"):
+        mod.reach(ROOT / "agents/pretrained/Jump-v0-sac", None, episodes=1)
+    with pytest.raises(SystemExit, match="got 0"):
+        mod.main([str(SHIPPED), "--episodes", "0"])
