@@ -230,8 +230,10 @@ def test_graded_excitation_replays_a_policy_open_loop_to_its_height():
     heights = mod.rounded_heights(u, {})
     assert len(heights) == 2 + 8
     assert heights["GMAX rounded"] == heights["as the policy"]  # rounding it changes nothing
-    # The shipped policy's graded TA start carries height (docs/jump-optimum.md).
-    assert heights["TA rounded"] < heights["as the policy"] - 1e-3
+    # The shipped policy's graded HAMS carries height (docs/rl-exploration.md), and rounding
+    # every muscle loses more than rounding it alone.
+    assert heights["HAMS rounded"] < heights["as the policy"] - 3e-4
+    assert heights["all rounded"] < heights["HAMS rounded"]
 
 
 def test_action_saturation_measures_the_spread_of_a_beta_policy(tmp_path):

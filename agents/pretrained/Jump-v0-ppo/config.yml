@@ -1,7 +1,7 @@
-config_name: Jump-v0-entropy-hold-lambda
+config_name: Jump-v0-rest-init
 env_id: Jump-v0
 algo: ppo
-seed: 2
+seed: 0
 timesteps: 2000000
 hyperparams:
   n_timesteps: 2000000
@@ -26,10 +26,11 @@ hyperparams:
   base_env: Jump-v0
   ent_coef_hold_timesteps: 1300000
   ent_coef_anneal_timesteps: 1900000
+  action_mean_init: -2.0
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: f4211b11e205a26a09f77a0c1e14083f87319d63 (dirty)
-command: python -m agents.train --env Jump-v0-entropy-hold-lambda --algo ppo --seed
-  2 --timesteps 2000000
+git_revision: b98cf734c641a058d8db05685733c4ff36c388af
+command: python -m agents.train --env Jump-v0-rest-init --algo ppo --seed 0 --timesteps
+  2000000
