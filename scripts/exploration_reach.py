@@ -91,8 +91,7 @@ def reach(run: Path, checkpoint: int | None, episodes: int) -> list[list[str]]:
     rows = []
     for kind in NOISES:
         eps = [
-            episode(model, norm, env, _noise(kind, action_dim, seq_len, i))
-            for i in range(episodes)
+            episode(model, norm, env, _noise(kind, action_dim, seq_len, i)) for i in range(episodes)
         ]
         sink = np.array([e["sink"] for e in eps])
         frac = np.array([e["fraction"] for e in eps])
