@@ -178,8 +178,8 @@ Jump-v0-pink:
   pink_noise: true
 
 # Exploration remedy, no reference used: Jump-v0-entropy-hold-lambda with its policy starting
-# near rest (excitation 0 for 84 % of samples), not at half excitation, where no stochastic
-# episode sinks 5 cm; from -2 (std 1) 13 % do (scripts/exploration_reach.py).
+# near rest (at -2 with std 1, 84 % of samples are excitation 0), not at half excitation, from
+# which no stochastic episode sinks 5 cm (scripts/exploration_reach.py, docs/rl-exploration.md).
 Jump-v0-rest-init:
   <<: *jump_lambda
   action_mean_init: -2.0
