@@ -334,6 +334,21 @@ AnkleJump-v0-C-pink:
   <<: *ankle_pink
   env_kwargs: {model: C}
 
+# Exploration remedy, no reference used: the entropy remedy with its policy starting near rest,
+# as Jump-v0-rest-init: the optimum starts relaxed for ~0.9 s (docs/ankle-jump.md).
+AnkleJump-v0-A-rest-init: &ankle_rest
+  <<: *ankle_entropy
+  action_mean_init: -2.0
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-rest-init:
+  <<: *ankle_rest
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-rest-init:
+  <<: *ankle_rest
+  env_kwargs: {model: C}
+
 # Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.
 # The entropy remedy's means ran past the action box, clipping 74-96 % of its samples
 # (scripts/action_saturation.py); squashed, a sample can never be clipped.
