@@ -180,7 +180,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     _check_reference_starts(cfg.get("reference_starts"))
     _check_ent_coef_anneal(algo, cfg)
     check_pink_noise(cfg)
-    _check_action_mean_init(algo, cfg)
+    _check_action_mean_init(cfg)
     from agents.env_factory import START_WRAPPERS
 
     starts = [k for k in START_WRAPPERS if cfg.get(k)]
@@ -189,15 +189,14 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     _check_env(cfg["base_env"], cfg.get("env_kwargs") or {})
 
 
-def _check_action_mean_init(algo: str, cfg: dict[str, Any]) -> None:
-    """``action_mean_init``: absent, or a number, for PPO's Gaussian policy."""
+def _check_action_mean_init(cfg: dict[str, Any]) -> None:
+    """``action_mean_init``: absent, or a number, for a Gaussian policy (PPO's unsquashed,
+    the off-policy algorithms' before their tanh)."""
     if "action_mean_init" not in cfg:
         return
     value = cfg["action_mean_init"]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ValueError(f"action_mean_init must be a finite number, got {value!r}")
-    if algo != "ppo":
-        raise ValueError(f"action_mean_init sets PPO's Gaussian mean; the algo is {algo!r}")
     if cfg.get("policy") == BETA_POLICY:
         raise ValueError(f"action_mean_init sets a Gaussian's mean; {BETA_POLICY!r} is a Beta")
 

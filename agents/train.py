@@ -146,13 +146,16 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
 
 
 def set_action_mean(model, value: float) -> None:
-    """Start a new PPO policy's Gaussian mean at ``value`` in every action dimension: the
-    output layer's bias, its weights kept (SB3 initialises them orthogonal with gain 0.01, so
-    the mean stays within a few hundredths of ``value`` over the observations)."""
+    """Start a new policy's Gaussian mean at ``value`` in every action dimension: the output
+    layer's bias, its weights kept. PPO's mean is in the policy's action units, its samples
+    clipped to the box (SB3 initialises the weights orthogonal with gain 0.01, so the mean
+    stays within a few hundredths of ``value``). SAC's, TQC's and CrossQ's is the mean before
+    the tanh squash, which maps -1..1 onto the box: at -2 the mean action sits 1.8 % up it."""
     import torch as th
 
+    layer = model.policy.action_net if hasattr(model.policy, "action_net") else model.actor.mu
     with th.no_grad():
-        model.policy.action_net.bias.fill_(value)
+        layer.bias.fill_(value)
 
 
 def _save_final(model, run_dir: Path, cfg: dict[str, Any], steps: int, wall: float) -> None:

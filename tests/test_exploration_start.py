@@ -36,6 +36,23 @@ def test_action_mean_init_starts_the_gaussian_mean_there_and_keeps_its_weights()
     assert th.all((mean > -2.1) & (mean < -1.9)), mean
 
 
+@pytest.mark.parametrize("algo", ["sac", "tqc", "crossq"])
+def test_action_mean_init_starts_an_off_policy_actor_near_rest_before_its_squash(algo):
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import envs  # noqa: F401
+    from agents.config import algo_class
+    from agents.train import set_action_mean
+
+    model = algo_class(algo)("MlpPolicy", make_vec_env("Jump-v0", n_envs=1), seed=0)
+    set_action_mean(model, -2.0)
+    shape = (256, *model.observation_space.shape)
+    obs = np.random.default_rng(0).normal(size=shape).astype(np.float32)
+    mean, _ = model.predict(obs, deterministic=True)
+    # tanh(-2) maps to excitation 0.018 on the [0, 1] box; the weights spread it a little.
+    assert np.all(mean < 0.1) and np.median(mean) == pytest.approx(0.018, abs=0.01)
+
+
 def test_a_rest_init_run_starts_at_rest_and_resumes(tmp_path):
     from agents.train import train
 
@@ -53,7 +70,7 @@ def test_a_rest_init_run_starts_at_rest_and_resumes(tmp_path):
         ("ppo", "Jump-v0-rest-init", {"action_mean_init": "low"}, "got 'low'"),
         ("ppo", "Jump-v0-rest-init", {"action_mean_init": float("nan")}, "got nan"),
         ("ppo", "Jump-v0-rest-init", {"action_mean_init": True}, "got True"),
-        ("sac", "Jump-v0-pink", {"action_mean_init": -2.0}, "the algo is 'sac'"),
+        ("sac", "Jump-v0-pink-rest-init", {"action_mean_init": float("inf")}, "got inf"),
         ("ppo", "Jump-v0-rest-init", {"policy": "BetaMlpPolicy"}, "is a Beta"),
     ],
 )

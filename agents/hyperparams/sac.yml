@@ -76,7 +76,7 @@ Jump-v0: &jump_sac
 
 # Exploration remedy, no reference used: rollout noise pink along the episode (Eberhard et al.
 # 2023, agents.pink_noise), so a relaxed stretch can last the optimum's 34 control steps.
-Jump-v0-pink:
+Jump-v0-pink: &jump_sac_pink
   <<: *jump_sac
   base_env: Jump-v0
   # Undiscounted: under 0.99 the quick push is worth more than the optimum (docs/discounting.md).
@@ -85,6 +85,12 @@ Jump-v0-pink:
   replay_buffer_kwargs: {handle_timeout_termination: false}  # truncations are terminals
   ent_coef: auto_0.01     # from 1 it took ~70k steps to fall to its working ~1e-4 (docs/rl-jump.md)
   pink_noise: true
+
+# Exploration remedy, no reference used: Jump-v0-pink with its actor starting near rest, as
+# PPO's Jump-v0-rest-init: from its start PPO's exploration never sank 5 cm (docs/rl-exploration.md).
+Jump-v0-pink-rest-init:
+  <<: *jump_sac_pink
+  action_mean_init: -2.0  # before the tanh: the mean excitation 0.018, 84 % of samples below 0.12
 
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_sac
