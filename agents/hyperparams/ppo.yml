@@ -184,6 +184,17 @@ Jump-v0-rest-init:
   <<: *jump_lambda
   action_mean_init: -2.0
 
+# The other two start postures with the rest start: their optima sink 24.0 and 18.4 cm.
+Jump-v0-preferred-rest-init:
+  <<: *jump_lambda
+  action_mean_init: -2.0
+  env_kwargs: {posture: preferred}
+
+Jump-v0-deep-rest-init:
+  <<: *jump_lambda
+  action_mean_init: -2.0
+  env_kwargs: {posture: deep}
+
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
 Jump-v0-gsde:
