@@ -216,9 +216,13 @@ def test_action_saturation_counts_the_samples_clipped_past_the_box():
     r = mod.clipped_share(ROOT / "agents/pretrained/AnkleJump-v0-B-ppo")
     p, mu = r["p"][:, 0], r["mu"][:, 0]
     assert p.shape == mu.shape and len(p) > 10 and np.all((p >= 0) & (p <= 1))
-    # Most samples are clipped exactly where the mean itself lies outside [-1, 1].
-    assert np.array_equal(p > 0.5, np.abs(mu) > 1.0)
-    assert (np.abs(mu) > 1.0).any() and (np.abs(mu) < 1.0).any()
+    # Most samples are clipped where the mean lies well outside [-1, 1], few where well inside
+    # (the shipped policy's sigma is about 1, so a mean near the bound is clipped about half).
+    far, near = np.abs(mu) > 1.5, np.abs(mu) < 0.5
+    assert far.any() and near.any()
+    assert np.all(p[far] > 0.5) and np.all(p[near] < 0.5)
+    # Where nearly every sample is clipped, the excitation sent hardly varies.
+    assert np.all(r["spread"][p > 0.99, 0] < 0.06)
 
 
 def test_graded_excitation_replays_a_policy_open_loop_to_its_height():

@@ -1,4 +1,4 @@
-config_name: AnkleJump-v0-B-entropy
+config_name: AnkleJump-v0-B-rest-init
 env_id: AnkleJump-v0
 algo: ppo
 seed: 2
@@ -26,10 +26,11 @@ hyperparams:
     log_std_init: 0.0
   env_kwargs:
     model: B
+  action_mean_init: -2.0
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 5bdb1947191dcd3d29faab1af33a8a950ffe5041 (dirty)
-command: python -m agents.train --env AnkleJump-v0-B-entropy --algo ppo --seed 2 --timesteps
-  600000
+git_revision: 1479e60c0fa25f1f468be24e08286401ed1899b2
+command: python -m agents.train --env AnkleJump-v0-B-rest-init --algo ppo --seed 2
+  --timesteps 600000
