@@ -1,5 +1,6 @@
 """Pink rollout noise (agents.pink_noise): correlated in the rollout, white in training,
-the mean when deterministic, seeded, and refused where it does not apply; for SAC and PPO."""
+the mean when deterministic, seeded, and refused where it does not apply; for SAC and PPO
+(and a TQC and a CrossQ run)."""
 
 from __future__ import annotations
 
@@ -89,13 +90,19 @@ def test_pink_noise_refused_where_it_does_not_apply(algo, config, change, match)
         check_config(algo, {**load_config(algo, config), **change}, 1000)
 
 
-def test_a_pink_run_trains_and_resumes(tmp_path):
+@pytest.mark.parametrize("algo", ["sac", "tqc", "crossq"])
+def test_a_pink_run_trains_and_resumes(tmp_path, algo):
     from agents.train import train
 
     common = {"seed": 0, "run_root": tmp_path, "eval_freq": 200, "eval_episodes": 1}
-    run = train("Jump-v0-pink", "sac", timesteps=300, progress=False, **common)
-    train("Jump-v0-pink", "sac", timesteps=600, progress=False, resume=run, **common)
+    run = train("Jump-v0-pink", algo, timesteps=300, progress=False, **common)
+    assert load_config(algo, "Jump-v0-pink")["gamma"] == 1.0
+    train("Jump-v0-pink", algo, timesteps=600, progress=False, resume=run, **common)
     assert (run / "best_model.zip").exists()
+    import yaml
+
+    log = yaml.safe_load((run / "train_log.yml").read_text())
+    assert [seg["timesteps"] for seg in log] == [300, 600]
 
 
 def _ppo(seed: int = 0, steps_done: int = 0) -> PPO:

@@ -29,7 +29,7 @@ RodJump-v0-short-warmup:
     net_arch: {pi: [64, 64], qf: [256, 256]}
     renorm_warmup_steps: 5000  # the 5k-step batch-norm phase of the BatchRenorm paper
 
-Jump-v0:
+Jump-v0: &jump_crossq
   n_timesteps: 150000     # as SAC's: its seeds were within 2.1 points of 300k at 150k
   n_envs: 1
   vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
@@ -50,3 +50,14 @@ Jump-v0:
     net_arch: {pi: [128, 128], qf: [256, 256]}
     renorm_warmup_steps: 5000  # as RodJump-v0-short-warmup: 97 % on the rod where 100k gave 75 %
   env_kwargs: {}
+
+# Exploration remedy, no reference used: SAC's best Jump-v0 config (sac.yml Jump-v0-pink) on
+# CrossQ: undiscounted, the remaining time observed, pink rollout noise (agents.pink_noise).
+Jump-v0-pink:
+  <<: *jump_crossq
+  base_env: Jump-v0
+  gamma: 1.0              # under 0.99 the quick push is worth more than the optimum
+  time_feature: true      # with gamma 1 the time limit is part of the state
+  replay_buffer_kwargs: {handle_timeout_termination: false}  # truncations are terminals
+  ent_coef: auto_0.01     # as SAC's: from 1 it took ~70k steps to fall to its working ~1e-4
+  pink_noise: true

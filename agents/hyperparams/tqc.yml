@@ -20,7 +20,7 @@ RodJump-v0:
     net_arch: [64, 64]
   env_kwargs: {}
 
-Jump-v0:
+Jump-v0: &jump_tqc
   n_timesteps: 150000     # as SAC's: its seeds were within 2.1 points of 300k at 150k
   n_envs: 1
   vec_env: native        # the native vector env: bit for bit DummyVecEnv, faster
@@ -41,3 +41,14 @@ Jump-v0:
     net_arch: [128, 128]
     optimizer_kwargs: {foreach: true}  # torch's multi-tensor Adam, as SAC's
   env_kwargs: {}
+
+# Exploration remedy, no reference used: SAC's best Jump-v0 config (sac.yml Jump-v0-pink) on
+# TQC: undiscounted, the remaining time observed, pink rollout noise (agents.pink_noise).
+Jump-v0-pink:
+  <<: *jump_tqc
+  base_env: Jump-v0
+  gamma: 1.0              # under 0.99 the quick push is worth more than the optimum
+  time_feature: true      # with gamma 1 the time limit is part of the state
+  replay_buffer_kwargs: {handle_timeout_termination: false}  # truncations are terminals
+  ent_coef: auto_0.01     # as SAC's: from 1 it took ~70k steps to fall to its working ~1e-4
+  pink_noise: true
