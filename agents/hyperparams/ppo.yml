@@ -360,6 +360,22 @@ AnkleJump-v0-C-rest-init:
   <<: *ankle_rest
   env_kwargs: {model: C}
 
+# Exploration remedy, no reference used: the rest start with the mean at the box's lower edge
+# (excitation 0, half the samples above it), not beyond: from -2, A's and C's seed 0 never rose
+# into the box (docs/rl-exploration.md).
+AnkleJump-v0-A-edge-init: &ankle_edge
+  <<: *ankle_entropy
+  action_mean_init: -1.0
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-edge-init:
+  <<: *ankle_edge
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-edge-init:
+  <<: *ankle_edge
+  env_kwargs: {model: C}
+
 # Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.
 # The entropy remedy's means ran past the action box, clipping 74-96 % of its samples
 # (scripts/action_saturation.py); squashed, a sample can never be clipped.
