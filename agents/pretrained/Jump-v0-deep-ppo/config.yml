@@ -1,19 +1,19 @@
-config_name: Jump-v0-deep
+config_name: Jump-v0-deep-rest-init
 env_id: Jump-v0
 algo: ppo
-seed: 0
-timesteps: 800000
+seed: 2
+timesteps: 2000000
 hyperparams:
-  n_timesteps: 800000
+  n_timesteps: 2000000
   n_envs: 4
   vec_env: native
   policy: MlpPolicy
   n_steps: 256
   batch_size: 256
   gamma: 1.0
-  gae_lambda: 0.95
+  gae_lambda: 0.99
   n_epochs: 10
-  ent_coef: 0.0
+  ent_coef: 0.01
   learning_rate: 0.0003
   clip_range: 0.2
   normalize: true
@@ -21,14 +21,17 @@ hyperparams:
     net_arch:
     - 128
     - 128
-    log_std_init: -0.5
+    log_std_init: 0.0
   env_kwargs:
     posture: deep
   base_env: Jump-v0
+  ent_coef_hold_timesteps: 1300000
+  ent_coef_anneal_timesteps: 1900000
+  action_mean_init: -2.0
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 32831f9f53e7f7166f74d24a3ed825135bef853d (dirty)
-command: python -m agents.train --env Jump-v0-deep --algo ppo --seed 0 --timesteps
-  800000
+git_revision: d1d8e92e61be6cf5c99e010948a8eef6ca04a74c
+command: python -m agents.train --env Jump-v0-deep-rest-init --algo ppo --seed 2 --timesteps
+  2000000

@@ -1,19 +1,19 @@
-config_name: Jump-v0-preferred
+config_name: Jump-v0-preferred-rest-init
 env_id: Jump-v0
 algo: ppo
-seed: 1
-timesteps: 800000
+seed: 0
+timesteps: 2000000
 hyperparams:
-  n_timesteps: 800000
+  n_timesteps: 2000000
   n_envs: 4
   vec_env: native
   policy: MlpPolicy
   n_steps: 256
   batch_size: 256
   gamma: 1.0
-  gae_lambda: 0.95
+  gae_lambda: 0.99
   n_epochs: 10
-  ent_coef: 0.0
+  ent_coef: 0.01
   learning_rate: 0.0003
   clip_range: 0.2
   normalize: true
@@ -21,14 +21,17 @@ hyperparams:
     net_arch:
     - 128
     - 128
-    log_std_init: -0.5
+    log_std_init: 0.0
   env_kwargs:
     posture: preferred
   base_env: Jump-v0
+  ent_coef_hold_timesteps: 1300000
+  ent_coef_anneal_timesteps: 1900000
+  action_mean_init: -2.0
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 43d2af51d7dc58f4fbc290057f5c368d86dbc315
-command: python -m agents.train --env Jump-v0-preferred --algo ppo --seed 1 --timesteps
-  800000
+git_revision: 1479e60c0fa25f1f468be24e08286401ed1899b2 (dirty)
+command: python -m agents.train --env Jump-v0-preferred-rest-init --algo ppo --seed
+  0 --timesteps 2000000
