@@ -1,7 +1,7 @@
-config_name: AnkleJump-v0-C
+config_name: AnkleJump-v0-C-edge-init
 env_id: AnkleJump-v0
 algo: ppo
-seed: 2
+seed: 0
 timesteps: 600000
 hyperparams:
   base_env: AnkleJump-v0
@@ -14,7 +14,7 @@ hyperparams:
   gamma: 1.0
   gae_lambda: 0.95
   n_epochs: 10
-  ent_coef: 0.0
+  ent_coef: 0.01
   learning_rate: 0.0003
   clip_range: 0.2
   normalize: true
@@ -23,13 +23,14 @@ hyperparams:
     net_arch:
     - 64
     - 64
-    log_std_init: -0.5
+    log_std_init: 0.0
   env_kwargs:
     model: C
+  action_mean_init: -1.0
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: f801a76f47022e8cd3a091ac5d07045a756e4e8c (dirty)
-command: python -m agents.train --env AnkleJump-v0-C --algo ppo --seed 2 --timesteps
-  600000
+git_revision: 88d1a3ff5a85458f9b5fb78388e616a2b7be439e (dirty)
+command: python -m agents.train --env AnkleJump-v0-C-edge-init --algo ppo --seed 0
+  --timesteps 600000
