@@ -1,7 +1,7 @@
 config_name: Jump-v0
 env_id: Jump-v0
 algo: tqc
-seed: 0
+seed: 1
 timesteps: 150000
 hyperparams:
   n_timesteps: 150000
@@ -35,5 +35,5 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 43d2af51d7dc58f4fbc290057f5c368d86dbc315 (dirty)
-command: python -m agents.train --env Jump-v0 --algo tqc --seed 0 --timesteps 150000
+git_revision: 88d1a3ff5a85458f9b5fb78388e616a2b7be439e (dirty)
+command: python -m agents.train --env Jump-v0 --algo tqc --seed 1 --timesteps 150000
