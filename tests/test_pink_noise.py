@@ -11,6 +11,7 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("pink")
 
 import torch as th
+import yaml
 from stable_baselines3 import PPO, SAC
 
 from agents.config import check_config, load_config
@@ -99,8 +100,6 @@ def test_a_pink_run_trains_and_resumes(tmp_path, algo):
     assert load_config(algo, "Jump-v0-pink")["gamma"] == 1.0
     train("Jump-v0-pink", algo, timesteps=600, progress=False, resume=run, **common)
     assert (run / "best_model.zip").exists()
-    import yaml
-
     log = yaml.safe_load((run / "train_log.yml").read_text())
     assert [seg["timesteps"] for seg in log] == [300, 600]
 

@@ -180,19 +180,17 @@ Jump-v0-pink:
 # Exploration remedy, no reference used: Jump-v0-entropy-hold-lambda with its policy starting
 # near rest (at -2 with std 1, 84 % of samples are excitation 0), not at half excitation, from
 # which no stochastic episode sinks 5 cm (scripts/exploration_reach.py, docs/rl-exploration.md).
-Jump-v0-rest-init:
+Jump-v0-rest-init: &jump_rest
   <<: *jump_lambda
   action_mean_init: -2.0
 
 # The other two start postures with the rest start: their optima sink 24.0 and 18.4 cm.
 Jump-v0-preferred-rest-init:
-  <<: *jump_lambda
-  action_mean_init: -2.0
+  <<: *jump_rest
   env_kwargs: {posture: preferred}
 
 Jump-v0-deep-rest-init:
-  <<: *jump_lambda
-  action_mean_init: -2.0
+  <<: *jump_rest
   env_kwargs: {posture: deep}
 
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
