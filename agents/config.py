@@ -39,6 +39,7 @@ NON_ALGO_KEYS = (
     "vec_env",
     "pink_noise",
     "action_mean_init",
+    "passive_lead_in",
 )
 # Algorithm keywords that must be plain numbers (SB3 would fail on them only while training).
 _REAL_KEYS = ("gamma", "gae_lambda", "tau", "vf_coef", "max_grad_norm")
@@ -150,6 +151,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     can be made with ``env_kwargs``.
     """
     from agents.callbacks import BEST_MODEL_METRICS
+    from agents.passive_lead_in import check_passive_lead_in
     from agents.pink_noise import check_pink_noise
     from agents.scoring import ACTION_MAPS
 
@@ -180,6 +182,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     _check_reference_starts(cfg.get("reference_starts"))
     _check_ent_coef_anneal(algo, cfg)
     check_pink_noise(cfg)
+    check_passive_lead_in(algo, cfg)
     _check_action_mean_init(cfg)
     from agents.env_factory import START_WRAPPERS
 

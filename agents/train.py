@@ -114,6 +114,7 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
     replay buffer."""
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from agents.passive_lead_in import install_passive_lead_in
     from agents.pink_noise import install_pink_noise
 
     algo_cls = algo_class(algo)
@@ -142,6 +143,8 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
         set_action_mean(model, float(cfg["action_mean_init"]))
     if cfg.get("pink_noise"):
         install_pink_noise(model, cfg, seed, 0 if state is None else state.steps)
+    if cfg.get("passive_lead_in"):
+        install_passive_lead_in(model, cfg, seed, 0 if state is None else state.steps)
     return model
 
 

@@ -20,7 +20,7 @@ RodJump-v0:
     log_std_init: -1.0    # start with moderate exploration in [0, 1] actions
   env_kwargs: {}
 
-RodJump-v0-random-start:
+RodJump-v0-random-start: &rod_random_ppo
   base_env: RodJump-v0
   n_timesteps: 400000
   n_envs: 4
@@ -47,6 +47,13 @@ RodJump-v0-random-start:
   env_kwargs:
     # Lowering first is optimal from all; above ~1.565 rad it takes longer than the 3 s limit.
     start_angle_range: [0.0, 1.55]
+
+# The issue's whole PPO budget, and validation starts 0.04 rad apart, not 0.08: every seed's
+# worst start was 0.05 rad, where it pushed at once, between the old grid's first two starts.
+RodJump-v0-random-start-long:
+  <<: *rod_random_ppo
+  n_timesteps: 2000000
+  eval_start_angles: {n: 40, include_ends: true}
 
 Jump-v0: &jump_ppo
   n_timesteps: 800000     # the target allows 2M
@@ -192,6 +199,13 @@ Jump-v0-preferred-rest-init:
 Jump-v0-deep-rest-init:
   <<: *jump_rest
   env_kwargs: {posture: deep}
+
+# Exploration remedy, no reference used: the rest start with pink rollout noise. Its worst seed
+# switched four extensors on 0.02-0.1 s early; delaying a switch by k steps takes k off-samples
+# in a row, all but never drawn white (docs/rl-exploration.md).
+Jump-v0-rest-pink:
+  <<: *jump_rest
+  pink_noise: true
 
 # Exploration remedy, no reference used: Jump-v0's settings with generalised state-dependent
 # exploration (gSDE; Raffin et al. 2022), noise a function of the state held over a rollout.
@@ -372,6 +386,22 @@ AnkleJump-v0-B-edge-init:
 
 AnkleJump-v0-C-edge-init:
   <<: *ankle_edge
+  env_kwargs: {model: C}
+
+# Exploration remedy, no reference used: the edge start with pink rollout noise. From rest, no
+# seed rose onto the toes and dropped back before its push (the optimum's ~0.3 s on-off-on);
+# white noise all but never holds an excitation that long (docs/rl-exploration.md).
+AnkleJump-v0-A-edge-pink: &ankle_edge_pink
+  <<: *ankle_edge
+  pink_noise: true
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-edge-pink:
+  <<: *ankle_edge_pink
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-edge-pink:
+  <<: *ankle_edge_pink
   env_kwargs: {model: C}
 
 # Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.

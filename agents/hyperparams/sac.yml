@@ -20,7 +20,7 @@ RodJump-v0:
     net_arch: [64, 64]
   env_kwargs: {}
 
-RodJump-v0-random-start:
+RodJump-v0-random-start: &rod_random_sac
   base_env: RodJump-v0
   n_timesteps: 150000
   n_envs: 1
@@ -48,6 +48,12 @@ RodJump-v0-random-start:
   best_model_metric: worst_fraction
   env_kwargs:
     start_angle_range: [0.0, 1.55]   # see ppo.yml
+
+# The issue's whole off-policy budget: lowering from the top of the range is learned last (every
+# seed pushed at once from 1.55 rad up to 120-130k steps), and 1.55 rad is each seed's worst start.
+RodJump-v0-random-start-long:
+  <<: *rod_random_sac
+  n_timesteps: 300000
 
 Jump-v0: &jump_sac
   # The issue allows 300k; the earlier model's seeds were within 2.1 points of their 300k score
@@ -88,9 +94,32 @@ Jump-v0-pink: &jump_sac_pink
 
 # Exploration remedy, no reference used: Jump-v0-pink with its actor starting near rest, as
 # PPO's Jump-v0-rest-init: from its start PPO's exploration never sank 5 cm (docs/rl-exploration.md).
-Jump-v0-pink-rest-init:
+Jump-v0-pink-rest-init: &jump_sac_rest
   <<: *jump_sac_pink
   action_mean_init: -2.0  # before the tanh: the mean excitation 0.018, 84 % of samples below 0.12
+
+# Exploration remedy, no reference used: the rest start with the warm-up drawn from the actor:
+# before learning_starts SB3 samples the box uniformly, half excitation on average, whatever
+# the actor's start, and from there no exploration sank 5 cm (docs/rl-exploration.md).
+Jump-v0-pink-rest-warmup:
+  <<: *jump_sac_rest
+  learning_starts: 256    # one batch: the actor (near rest) acts from step 256, not 5000
+
+# Exploration remedy, no reference used: Jump-v0-pink with half the training episodes begun
+# part-way into a relaxed sink (agents.wrappers.PassiveStarts), as the rod's SAC needed its
+# exploring starts to lower first: the critic then sees pushes from sunk states.
+Jump-v0-pink-passive-starts:
+  <<: *jump_sac_pink
+  vec_env: dummy          # the start wrappers wrap single envs
+  # Up to 0.5 s relaxed, PPO's Jump-v0-passive-starts: relaxed, the jumper collapses at 0.89 s.
+  passive_starts: {fraction: 0.5, max_time: 0.5}
+
+# Exploration remedy, no reference used: Jump-v0-pink whose rollouts may begin relaxed, kept in
+# the replay buffer (agents.passive_lead_in): with passive starts the critic never saw what
+# relaxing into a sink is worth, and the actor pushed at once though 30 relaxed steps gained 10 %.
+Jump-v0-pink-lead-in:
+  <<: *jump_sac_pink
+  passive_lead_in: {fraction: 0.5, max_time: 0.5}  # PPO's passive starts' 0.5 s (collapse at 0.89 s)
 
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_sac
