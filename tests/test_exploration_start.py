@@ -99,3 +99,20 @@ def test_exploration_reach_refuses_what_it_cannot_measure(tmp_path):
         mod.reach(ROOT / "agents/pretrained/Jump-v0-sac", None, episodes=1)
     with pytest.raises(SystemExit, match="got 0"):
         mod.main([str(SHIPPED), "--episodes", "0"])
+
+
+def test_relaxed_prefix_starts_from_the_deterministic_score_and_ends_at_the_collapse():
+    import json
+
+    mod = script("relaxed_prefix")
+    sac = ROOT / "agents/pretrained/Jump-v0-sac"
+    config, rows = mod.after_prefix(sac, [0, 20, 120])
+    assert config == "Jump-v0-pink"
+    recorded = json.loads((sac / "evaluation.json").read_text())
+    assert rows[0][1]["fraction_of_optimal"] == pytest.approx(
+        recorded["fraction_of_optimal_mean"], abs=5e-4
+    )
+    assert rows[1][1]["fraction_of_optimal"] < rows[0][1]["fraction_of_optimal"] - 0.05
+    assert rows[2][1] is None  # relaxed from the squat the jumper collapses at 0.89 s
+    with pytest.raises(SystemExit, match="got"):
+        mod.main([str(sac), "--steps", "-1"])
