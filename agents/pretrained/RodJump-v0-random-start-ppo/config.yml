@@ -1,11 +1,11 @@
-config_name: RodJump-v0-random-start
+config_name: RodJump-v0-random-start-long
 env_id: RodJump-v0
 algo: ppo
 seed: 0
-timesteps: 400000
+timesteps: 2000000
 hyperparams:
   base_env: RodJump-v0
-  n_timesteps: 400000
+  n_timesteps: 2000000
   n_envs: 4
   policy: MlpPolicy
   n_steps: 512
@@ -27,13 +27,17 @@ hyperparams:
     release_angle_max: 1.4
     draw: speed
   eval_start_angles:
-    n: 20
+    n: 40
     include_ends: true
   best_model_metric: worst_fraction
   env_kwargs:
     start_angle_range:
     - 0.0
     - 1.55
-git_revision: 13fa2263d47dd57c4803c328715abfab34dd7ebb (dirty)
-command: python -m agents.train --env RodJump-v0-random-start --algo ppo --seed 0
-  --timesteps 400000
+run:
+  eval_freq: 10000
+  eval_episodes: 5
+  save_freq: 10000
+git_revision: b71659aa17a69826edf7aef80c8e7aa64dc87d44 (dirty)
+command: python -m agents.train --env RodJump-v0-random-start-long --algo ppo --seed
+  0 --timesteps 2000000
