@@ -75,8 +75,8 @@ def check_passive_lead_in(algo: str, cfg: dict[str, Any]) -> None:
 
 
 def lead_in_steps(cfg: dict[str, Any]) -> int:
-    """The longest lead-in in control steps, ``round(max_time / dt)`` (``max_time`` in [dt, 1] s:
-    relaxed from the squat the jumper collapses at 0.89 s)."""
+    """The longest lead-in in control steps, ``round(max_time / dt)``, ``max_time`` in [dt, 1] s
+    (a lead-in should stop short of the collapse or the fall it starts)."""
     import gymnasium as gym
 
     import envs  # noqa: F401  (registers the ids)

@@ -25,7 +25,12 @@ def _lead_ins(seed: int, steps_done: int = 0, episodes: int = 400) -> list[int]:
 
     model = SimpleNamespace(action_space=Box(-1.0, 1.0, (8,)), n_envs=1)
     install_passive_lead_in(model, load_config("sac", CONFIG), seed, steps_done)
-    noise, lengths = model.action_noise, []
+    return _lengths(model.action_noise, episodes)
+
+
+def _lengths(noise: PassiveLeadIn, episodes: int) -> list[int]:
+    """How many relaxed steps each of ``episodes`` episodes begins with."""
+    lengths = []
     for _ in range(episodes):
         k = 0
         while np.all(noise() == -2.0):
@@ -43,6 +48,19 @@ def test_lead_ins_are_drawn_per_episode_within_the_bound_and_seeded():
     assert k.max() <= 50 and k[k > 0].min() >= 1 and len(set(k[k > 0])) > 20
     assert _lead_ins(seed=0) == list(k)
     assert _lead_ins(seed=0, steps_done=10_000) != list(k)
+
+
+def test_each_env_of_a_vector_env_draws_its_own_lead_ins():
+    from types import SimpleNamespace
+
+    from gymnasium.spaces import Box
+    from stable_baselines3.common.noise import VectorizedActionNoise
+
+    model = SimpleNamespace(action_space=Box(-1.0, 1.0, (8,)), n_envs=2)
+    install_passive_lead_in(model, load_config("sac", CONFIG), 0, 0)
+    assert isinstance(model.action_noise, VectorizedActionNoise)
+    first, second = model.action_noise.noises
+    assert _lengths(first, 50) != _lengths(second, 50)
 
 
 def test_the_relaxed_steps_are_stored_as_taken_at_excitation_zero():
