@@ -169,7 +169,7 @@ def test_the_time_feature_counts_a_start_prefix():
 @pytest.mark.parametrize(
     "model, config, gamma",
     [
-        ("AnkleJump-v0-C-ppo", "AnkleJump-v0-C-edge-init", "1"),
+        ("AnkleJump-v0-C-ppo", "AnkleJump-v0-C-edge-pink", "1"),
         ("RodJump-v0-sac", "RodJump-v0", "0.99"),
     ],
 )

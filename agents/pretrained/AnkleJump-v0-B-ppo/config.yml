@@ -1,4 +1,4 @@
-config_name: AnkleJump-v0-B-rest-init
+config_name: AnkleJump-v0-B-edge-pink
 env_id: AnkleJump-v0
 algo: ppo
 seed: 2
@@ -26,11 +26,12 @@ hyperparams:
     log_std_init: 0.0
   env_kwargs:
     model: B
-  action_mean_init: -2.0
+  action_mean_init: -1.0
+  pink_noise: true
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 1479e60c0fa25f1f468be24e08286401ed1899b2
-command: python -m agents.train --env AnkleJump-v0-B-rest-init --algo ppo --seed 2
+git_revision: e9e6089e72c507d8c95b3bb93d7121ce05272383
+command: python -m agents.train --env AnkleJump-v0-B-edge-pink --algo ppo --seed 2
   --timesteps 600000

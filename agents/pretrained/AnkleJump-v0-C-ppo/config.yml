@@ -1,7 +1,7 @@
-config_name: AnkleJump-v0-C-edge-init
+config_name: AnkleJump-v0-C-edge-pink
 env_id: AnkleJump-v0
 algo: ppo
-seed: 0
+seed: 1
 timesteps: 600000
 hyperparams:
   base_env: AnkleJump-v0
@@ -27,10 +27,11 @@ hyperparams:
   env_kwargs:
     model: C
   action_mean_init: -1.0
+  pink_noise: true
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 88d1a3ff5a85458f9b5fb78388e616a2b7be439e (dirty)
-command: python -m agents.train --env AnkleJump-v0-C-edge-init --algo ppo --seed 0
+git_revision: e9e6089e72c507d8c95b3bb93d7121ce05272383
+command: python -m agents.train --env AnkleJump-v0-C-edge-pink --algo ppo --seed 1
   --timesteps 600000

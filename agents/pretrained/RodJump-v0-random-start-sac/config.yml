@@ -1,11 +1,11 @@
-config_name: RodJump-v0-random-start
+config_name: RodJump-v0-random-start-long
 env_id: RodJump-v0
 algo: sac
-seed: 2
-timesteps: 150000
+seed: 1
+timesteps: 300000
 hyperparams:
   base_env: RodJump-v0
-  n_timesteps: 150000
+  n_timesteps: 300000
   n_envs: 1
   policy: MlpPolicy
   learning_rate: 0.001
@@ -27,6 +27,7 @@ hyperparams:
     net_arch:
     - 64
     - 64
+    use_sde: false
   exploring_starts:
     fraction: 0.5
     release_angle_max: 1.4
@@ -39,6 +40,10 @@ hyperparams:
     start_angle_range:
     - 0.0
     - 1.55
-git_revision: 13fa2263d47dd57c4803c328715abfab34dd7ebb (dirty)
-command: python -m agents.train --env RodJump-v0-random-start --algo sac --seed 2
-  --timesteps 150000
+run:
+  eval_freq: 10000
+  eval_episodes: 5
+  save_freq: 10000
+git_revision: 5c41548b720be06b508f151f25fcaa76887aac84 (dirty)
+command: python -m agents.train --env RodJump-v0-random-start-long --algo sac --seed
+  1 --timesteps 300000
