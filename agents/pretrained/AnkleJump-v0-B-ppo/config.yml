@@ -1,7 +1,7 @@
 config_name: AnkleJump-v0-B-edge-pink
 env_id: AnkleJump-v0
 algo: ppo
-seed: 2
+seed: 4
 timesteps: 600000
 hyperparams:
   base_env: AnkleJump-v0
@@ -32,6 +32,6 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: e9e6089e72c507d8c95b3bb93d7121ce05272383
-command: python -m agents.train --env AnkleJump-v0-B-edge-pink --algo ppo --seed 2
+git_revision: 771cb1c646cef902f59649d8ef9fffd5204d94f4 (dirty)
+command: python -m agents.train --env AnkleJump-v0-B-edge-pink --algo ppo --seed 4
   --timesteps 600000
