@@ -56,7 +56,7 @@ def test_stochastic_episodes_differ_and_deterministic_ones_run_once(rod_run):
 
 def test_evaluation_output_names_the_config_and_bad_counts_are_refused(capsys):
     main([str(PRETRAINED / "RodJump-v0-random-start-ppo"), "--start-angles", "2"])
-    assert capsys.readouterr().out.startswith("RodJump-v0-random-start ppo seed")
+    assert capsys.readouterr().out.startswith("RodJump-v0-random-start-long ppo seed")
     main([str(PRETRAINED / "RodJump-v0-ppo")])
     out = capsys.readouterr().out
     assert out.startswith("RodJump-v0 ppo seed") and "1 deterministic episode" in out
