@@ -75,19 +75,17 @@ def check_passive_lead_in(algo: str, cfg: dict[str, Any]) -> None:
 
 
 def lead_in_steps(cfg: dict[str, Any]) -> int:
-    """The longest lead-in in control steps, ``round(max_time / dt)``, ``max_time`` in [dt, 1] s
-    (a lead-in should stop short of the collapse or the fall it starts)."""
+    """The longest lead-in in control steps (``agents.wrappers.relaxed_steps``)."""
     import gymnasium as gym
 
     import envs  # noqa: F401  (registers the ids)
+    from agents.wrappers import relaxed_steps
 
-    max_time = cfg["passive_lead_in"]["max_time"]
     env = gym.make(cfg["base_env"], **(cfg.get("env_kwargs") or {}))
-    dt = float(env.unwrapped.dt)
-    env.close()
-    if not dt <= float(max_time) <= 1.0:
-        raise ValueError(f"passive_lead_in max_time must lie in [{dt}, 1] s, got {max_time!r}")
-    return round(float(max_time) / dt)
+    try:
+        return relaxed_steps(env, cfg["passive_lead_in"]["max_time"])
+    finally:
+        env.close()
 
 
 def install_passive_lead_in(model, cfg: dict[str, Any], seed: int, steps_done: int) -> None:

@@ -123,6 +123,15 @@ class PrefixStarts(gym.Wrapper):
         return obs, {**start, **info, self.KEY: len(actions)}
 
 
+def relaxed_steps(env: gym.Env, max_time: float) -> int:
+    """The longest relaxed stretch in control steps, ``round(max_time / dt)``, ``max_time`` in
+    [dt, 1] s (a stretch should stop short of the collapse or the fall it starts)."""
+    dt = float(env.unwrapped.dt)
+    if not dt <= float(max_time) <= 1.0:
+        raise ValueError(f"max_time must lie in [{dt}, 1] s, got {max_time!r}")
+    return round(float(max_time) / dt)
+
+
 class PassiveStarts(PrefixStarts):
     """Jump-v0 (or AnkleJump-v0) episodes that may start part-way into a passive sink from the
     squat (a relaxed fall from the lean).
@@ -154,10 +163,7 @@ class PassiveStarts(PrefixStarts):
         if not isinstance(env.unwrapped, (JumpEnv, AnkleJumpEnv)):
             raise TypeError("PassiveStarts needs a Jump-v0 or AnkleJump-v0 env")
         super().__init__(env, fraction)
-        dt = float(env.unwrapped.dt)
-        if not dt <= float(max_time) <= 1.0:
-            raise ValueError(f"max_time must lie in [{dt}, 1] s, got {max_time!r}")
-        self.max_steps = round(float(max_time) / dt)
+        self.max_steps = relaxed_steps(env, max_time)
         self._relax = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
 
     def prefix(self, info: dict[str, Any]) -> list:
