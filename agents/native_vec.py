@@ -15,6 +15,7 @@ training on it is bit for bit training on ``DummyVecEnv`` of the single envs
 from __future__ import annotations
 
 import time
+from functools import partial
 from typing import Any
 
 import gymnasium as gym
@@ -23,7 +24,13 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.wrappers.utils import rescale_box
 from stable_baselines3.common.vec_env import VecEnv
 
-from agents.scoring import ACTION_MAPS, MONITOR_KEYWORDS, Score, episode_steps
+from agents.scoring import (
+    ACTION_MAPS,
+    MONITOR_KEYWORDS,
+    Score,
+    episode_steps,
+    saturating_excitation,
+)
 
 
 def has_native_vector_env(env_id: str) -> bool:
@@ -74,9 +81,11 @@ class NativeVecEnv(VecEnv):
         action_space = gym.spaces.Box(lo, hi, dtype=np.float32)
         if action_map == "affine":  # agents.scoring.rescale_action: gymnasium's RescaleAction
             _, _, self._to_env = rescale_box(env_space, lo, hi)
-        else:  # agents.scoring.RectifiedAction
+        elif action_map == "rectified":  # agents.scoring.RectifiedAction
             dtype = env_space.dtype
             self._to_env = lambda a: np.clip(np.asarray(a, np.float64), 0.0, 1.0).astype(dtype)
+        else:  # agents.scoring.SaturatingAction
+            self._to_env = partial(saturating_excitation, dtype=env_space.dtype)
         obs_space = first.observation_space
         self._time_feature = use_time_feature
         if use_time_feature:  # sb3-contrib's TimeFeatureWrapper (agents.scoring.time_feature)

@@ -13,7 +13,7 @@ Barreto (2021) repeats one random action for a random duration.
 
 It enters SB3 as the algorithm's ``action_noise``: SB3 adds the noise to the scaled action in
 [-1, 1], clips to the box and stores the result, so a noise of ``-2`` gives the box's lower
-bound, which either action map (``agents.scoring.ACTION_MAPS``) sends to excitation 0.  SB3
+bound, which every action map (``agents.scoring.ACTION_MAPS``) sends to excitation 0.  SB3
 resets the noise at each episode's end, where the next episode's ``k`` is drawn.  Evaluation
 never uses it.
 """

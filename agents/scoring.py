@@ -185,36 +185,43 @@ def time_feature(env: gym.Env) -> gym.Env:
     return EnvClockTimeFeature(env, max_steps=episode_steps(env))
 
 
-ACTION_MAPS = ("affine", "rectified")
+ACTION_MAPS = ("affine", "rectified", "saturating")
+
+# Where the ``saturating`` map reaches the box's bounds: |a| = 0.9 is tanh(1.47), a finite
+# mean for SAC's squashed Gaussian, whose tanh reaches +-1 only asymptotically.
+SATURATION_REACH = 0.9
 
 
 def agent_view(env: gym.Env, use_time_feature: bool = False, action_map: str = "affine") -> gym.Env:
     """The env as the agents see it, in training and evaluation alike: scored
     (:class:`ScoreWrapper`), optionally with the time feature, actions in [-1, 1] mapped onto
-    the env's [0, 1] by ``action_map`` (config key): ``affine`` (:func:`rescale_action`) or
-    ``rectified`` (:class:`RectifiedAction`)."""
+    the env's [0, 1] by ``action_map`` (config key): ``affine`` (:func:`rescale_action`),
+    ``rectified`` (:class:`RectifiedAction`) or ``saturating`` (:class:`SaturatingAction`)."""
     if action_map not in ACTION_MAPS:
         raise ValueError(f"unknown action_map {action_map!r}; known: {ACTION_MAPS}")
     env = ScoreWrapper(env)
     if use_time_feature:
         env = time_feature(env)
-    return rescale_action(env) if action_map == "affine" else RectifiedAction(env)
+    if action_map == "affine":
+        return rescale_action(env)
+    return RectifiedAction(env) if action_map == "rectified" else SaturatingAction(env)
 
 
-class RectifiedAction(gym.ActionWrapper):
-    """Actions in [-1, 1] whose positive part is the env's [0, 1] action: u = max(a, 0).
+def saturating_excitation(action, dtype=np.float32) -> np.ndarray:
+    """[-1, 1] to [0, 1], affine with the bounds reached at a = -+``SATURATION_REACH``, clipped
+    beyond (:class:`SaturatingAction`)."""
+    a = np.asarray(action, dtype=np.float64)
+    return np.clip(0.5 + a / (2.0 * SATURATION_REACH), 0.0, 1.0).astype(dtype)
 
-    Under the affine map the centre of the action box, where a maximum-entropy policy (SAC)
-    puts the mean of every dimension that barely matters, is a half-on muscle: co-contraction
-    of antagonists.  Under this map the centre and the whole lower half are a relaxed muscle
-    (the excitation of a bang-bang optimum is 0 or 1), and full excitation is still a = 1.
-    """
+
+class _UnitBoxAction(gym.ActionWrapper):
+    """Actions in [-1, 1] for an env whose actions are in [0, 1]; ``to_env`` maps them."""
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
         space = env.action_space
         if not (np.all(space.low == 0.0) and np.all(space.high == 1.0)):
-            raise ValueError("RectifiedAction needs an env with actions in [0, 1]")
+            raise ValueError(f"{type(self).__name__} needs an env with actions in [0, 1]")
         self._dtype = space.dtype
         shape = space.shape
         self.action_space = gym.spaces.Box(
@@ -225,7 +232,34 @@ class RectifiedAction(gym.ActionWrapper):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action shape {a.shape} != {self.action_space.shape}")
+        return self.to_env(a)
+
+
+class RectifiedAction(_UnitBoxAction):
+    """Actions in [-1, 1] whose positive part is the env's [0, 1] action: u = max(a, 0).
+
+    Under the affine map the centre of the action box, where a maximum-entropy policy (SAC)
+    puts the mean of every dimension that barely matters, is a half-on muscle: co-contraction
+    of antagonists.  Under this map the centre and the whole lower half are a relaxed muscle
+    (the excitation of a bang-bang optimum is 0 or 1), and full excitation is still a = 1.
+    """
+
+    def to_env(self, a: np.ndarray) -> np.ndarray:
         return np.clip(a, 0.0, 1.0).astype(self._dtype)
+
+
+class SaturatingAction(_UnitBoxAction):
+    """The affine map widened so that excitations 0 and 1 are reached at a = -+0.9
+    (``SATURATION_REACH``) and held beyond: u = clip(1/2 + a / 1.8, 0, 1).
+
+    A tanh-squashed policy (SAC, TQC, CrossQ) reaches the affine map's bounds only as its mean
+    goes to infinity, and the squash's vanishing slope stalls the actor short of them: the
+    random-start rod's SAC pushed at 0.94-0.999 where the optimum's excitation is 1
+    (``scripts/action_gain.py``).  Under this map the bounds are inside the squash's range.
+    """
+
+    def to_env(self, a: np.ndarray) -> np.ndarray:
+        return saturating_excitation(a, self._dtype)
 
 
 def rescale_action(env: gym.Env) -> gym.Env:

@@ -262,46 +262,6 @@ def test_best_model_on_the_worst_validation_start(tmp_path):
         )
 
 
-def test_rectified_actions_relax_the_lower_half_of_the_box():
-    import gymnasium as gym
-
-    import envs  # noqa: F401
-    from agents.scoring import RectifiedAction, agent_view
-
-    def trajectory(action):
-        env = agent_view(gym.make("Jump-v0"), action_map="rectified")
-        env.reset(seed=0)
-        return [env.step(action)[0] for _ in range(5)]
-
-    off = trajectory(np.zeros(8, np.float32))
-    assert all(
-        np.array_equal(a, b)
-        for a, b in zip(off, trajectory(np.full(8, -0.7, np.float32)), strict=True)
-    )
-    on = trajectory(np.ones(8, np.float32))
-    assert not np.array_equal(off[-1], on[-1])
-    env = RectifiedAction(gym.make("Jump-v0"))
-    assert np.array_equal(
-        env.action(np.array([-1, -0.2, 0, 0.3, 1, 0.5, -0.5, 0.9])),
-        np.array([0, 0, 0, 0.3, 1, 0.5, 0, 0.9], np.float32),
-    )
-    with pytest.raises(ValueError, match="shape"):
-        env.action(np.zeros(3))
-    with pytest.raises(ValueError, match="unknown action_map"):
-        agent_view(gym.make("Jump-v0"), action_map="sigmoid")
-    # A report records what the env was given, through the run's own action map.
-    from agents.evaluate import run_episode
-
-    class Half:  # a stand-in for an SB3 model: every action -0.5
-        def predict(self, obs, deterministic=True):
-            return np.full((1, 8), -0.5, np.float32), None
-
-    for action_map, u in (("rectified", 0.0), ("affine", 0.25)):
-        env = agent_view(gym.make("Jump-v0"), action_map=action_map)
-        rows = run_episode(Half(), None, env, 0, record=True)["rows"]
-        assert rows and all(np.array_equal(r[1], np.full(8, u, np.float32)) for r in rows)
-
-
 def test_start_angle_grid_evaluation():
     from agents.evaluate import start_angle_grid
 

@@ -9,6 +9,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from agents.env_factory import make_vec_env
+from agents.scoring import SATURATION_REACH
 from tests.conftest import ENV_CASES
 
 N_ENVS = 3
@@ -32,7 +33,12 @@ def _agent_actions(env_id: str, steps: int, action_map: str) -> np.ndarray:
     out = rng.uniform(-1, 1, (steps, N_ENVS, *single.action_space.shape)).astype(np.float32)
     for k in range(steps):
         u = jump[k % len(jump)]
-        out[k, 0] = 2 * u - 1 if action_map == "affine" else u
+        if action_map == "affine":
+            out[k, 0] = 2 * u - 1
+        elif action_map == "saturating":
+            out[k, 0] = 2 * SATURATION_REACH * (u - 0.5)
+        else:
+            out[k, 0] = u
     return out
 
 
@@ -54,7 +60,11 @@ def _same_info(a: dict, b: dict) -> bool:
 
 @pytest.mark.parametrize(
     ("env_id", "time_feature", "action_map"),
-    [("Jump-v0", False, "affine"), ("AnkleJump-v0", True, "rectified")],
+    [
+        ("Jump-v0", False, "affine"),
+        ("AnkleJump-v0", True, "rectified"),
+        ("AnkleJump-v0", False, "saturating"),
+    ],
 )
 def test_native_vec_env_steps_as_dummy_vec_env(env_id, time_feature, action_map):
     native, dummy = _pair(env_id, use_time_feature=time_feature, action_map=action_map)

@@ -55,6 +55,13 @@ RodJump-v0-random-start-long:
   <<: *rod_random_sac
   n_timesteps: 300000
 
+# The long run's SAC pushed at excitation 0.94-0.999 where the optimum's is 1: tanh reaches the
+# affine map's bounds only asymptotically (scripts/action_gain.py); this map reaches them at 0.9.
+RodJump-v0-random-start-saturating:
+  <<: *rod_random_sac
+  n_timesteps: 300000
+  action_map: saturating
+
 Jump-v0: &jump_sac
   # The issue allows 300k; the earlier model's seeds were within 2.1 points of their 300k score
   # at 150k (docs/rl-jump.md), and three seeds of 150k fit a session.
