@@ -1,14 +1,23 @@
 """What relaxing first is worth to a trained policy: its jump after k control steps with every
 excitation at zero from the true start, for several k.
 
-    python scripts/relaxed_prefix.py RUN [RUN ...] [--steps 0 10 20 30 40]
+    python scripts/relaxed_prefix.py RUN [RUN ...] [--steps 0 10 20 30 40] [--critic]
 
 For each run (a run or pretrained folder; its best model, deterministic) the episode begins
 with ``k`` relaxed steps, then the policy acts to the end.  If a longer prefix gives a higher
 jump, the policy's own greedy improvement at the start is to relax: an agent that pushes at
 once there has failed its own objective along a path of one-step changes, not only across a
 valley.  A prefix that ends the episode (a collapse) gives no row.  Jump-v0 and AnkleJump-v0
-(the lower bound of the agents' action box is excitation 0 under either action map).
+(the lower bound of the agents' action box is excitation 0 under every action map).
+
+``--critic`` (SAC, TQC, CrossQ) asks the run's critic instead: after ``k`` relaxed steps, its
+value of relaxing one step more and of the policy's own action, beside the returns each
+actually gives (the rest of the episode's rewards, the policy acting after that step).  The
+critic's value is what the actor climbs (SAC and CrossQ: the lower of the two critics; TQC:
+the mean of the quantiles), and a soft critic also counts the entropy bonus, small once
+``ent_coef`` has fallen.  If the returns rank relaxing first and the critic ranks the
+policy's action first, the critic is wrong there; if both rank relaxing first, the actor
+failed to follow its critic.
 """
 
 from __future__ import annotations
@@ -16,6 +25,8 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+
+import numpy as np
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
@@ -46,13 +57,90 @@ def after_prefix(run: Path, steps: list[int]) -> tuple[str, list[tuple[int, dict
     return cfg["config_name"], rows
 
 
+def critic_value(model, obs, action) -> float:
+    """The value the actor of an SB3 SAC, TQC or CrossQ maximises at (obs, action)."""
+    import torch as th
+
+    model.policy.set_training_mode(False)
+    with th.no_grad():
+        obs_t, _ = model.policy.obs_to_tensor(obs)
+        act_t = th.as_tensor(np.asarray(action, np.float32)[None])
+        q = model.critic(obs_t, act_t)
+        if isinstance(q, (tuple, list)):  # SAC, CrossQ: one value per critic, take the lower
+            return float(th.cat(q, dim=1).min())
+        return float(q.mean())  # TQC: (batch, critics, quantiles)
+
+
+def _episode(model, vecnorm, env, relax, k: int) -> tuple[list[float], np.ndarray | None]:
+    """Rewards of the episode with ``k`` relaxed steps first, then the policy; and the
+    normalised observation after the prefix (None if the prefix ends the episode)."""
+    obs, _ = env.reset(seed=0)
+    rewards = []
+    for _ in range(k):
+        obs, r, term, trunc, _ = env.step(relax)
+        rewards.append(float(r))
+        if term or trunc:
+            return rewards, None
+    seen = vecnorm.normalize_obs(obs[None]) if vecnorm is not None else obs[None]
+    done = False
+    while not done:
+        o = vecnorm.normalize_obs(obs[None]) if vecnorm is not None else obs[None]
+        obs, r, term, trunc, _ = env.step(model.predict(o, deterministic=True)[0][0])
+        rewards.append(float(r))
+        done = term or trunc
+    return rewards, seen
+
+
+def critic_rows(run: Path, steps: list[int]) -> tuple[str, list[tuple]]:
+    """Per prefix length k: (k, critic's value of relaxing, of the policy's action, return
+    after relaxing, return of the policy's action), the returns from step k on; None values
+    where a prefix of k or k + 1 steps ends the episode."""
+    from agents.env_factory import evaluation_env
+    from agents.evaluate import load_agent
+
+    model, cfg, vecnorm = load_agent(run)
+    if not hasattr(model, "critic"):
+        raise SystemExit(f"{run}: --critic needs an off-policy run (SAC, TQC, CrossQ)")
+    env = evaluation_env(cfg)
+    relax = env.action_space.low.copy()
+    rows = []
+    for k in steps:
+        own, seen = _episode(model, vecnorm, env, relax, k)
+        more, after = _episode(model, vecnorm, env, relax, k + 1)
+        if seen is None or after is None:
+            rows.append((k, None, None, None, None))
+            continue
+        action = model.predict(seen, deterministic=True)[0][0]
+        rows.append((k, critic_value(model, seen, relax), critic_value(model, seen, action),
+                     sum(more[k:]), sum(own[k:])))  # fmt: skip
+    return cfg["config_name"], rows
+
+
+def _print_critic(runs: list[Path], steps: list[int]) -> None:
+    print("| run | config | relaxed steps | critic: relax | critic: own action | "
+          "return: relax | return: own action |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    for run in runs:
+        config, rows = critic_rows(run, steps)
+        for k, *values in rows:
+            if values[0] is None:
+                print(f"| {run.name} | {config} | {k} | (the prefix ends the episode) | | | |")
+                continue
+            print(f"| {run.name} | {config} | {k} | " + " | ".join(f"{v:.4f}" for v in values)
+                  + " |")  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", type=Path)
     ap.add_argument("--steps", nargs="+", type=int, default=list(STEPS), help="prefix lengths")
+    ap.add_argument("--critic", action="store_true", help="the critic's values (off-policy)")
     args = ap.parse_args(argv)
     if any(k < 0 for k in args.steps):
         raise SystemExit(f"--steps must be >= 0, got {args.steps}")
+    if args.critic:
+        _print_critic(args.runs, args.steps)
+        return
     print("| run | config | relaxed steps | % of optimum | lift-off (s) |")
     print("|---|---|---|---|---|")
     for run in args.runs:

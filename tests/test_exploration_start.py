@@ -116,3 +116,20 @@ def test_relaxed_prefix_starts_from_the_deterministic_score_and_ends_at_the_coll
     assert rows[2][1] is None  # relaxed from the squat the jumper collapses at 0.89 s
     with pytest.raises(SystemExit, match="got"):
         mod.main([str(sac), "--steps", "-1"])
+
+
+def test_relaxed_prefix_critic_values_sit_near_the_returns_they_estimate():
+    mod = script("relaxed_prefix")
+    sac = ROOT / "agents/pretrained/Jump-v0-sac"
+    config, rows = mod.critic_rows(sac, [0, 120])
+    assert config == "Jump-v0-pink"
+    k, q_relax, q_own, ret_relax, ret_own = rows[0]
+    assert k == 0
+    # Its own action from the start: what the critic was trained on, so close to the return.
+    assert q_own == pytest.approx(ret_own, abs=0.02)
+    # One relaxed step first barely changes the return; this critic rates it far lower.
+    assert ret_relax == pytest.approx(ret_own, abs=0.005)
+    assert q_relax < q_own - 0.05
+    assert rows[1][1:] == (None, None, None, None)  # relaxed 120 steps the jumper has collapsed
+    with pytest.raises(SystemExit, match="off-policy"):
+        mod.critic_rows(SHIPPED, [0])

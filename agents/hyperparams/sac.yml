@@ -128,6 +128,14 @@ Jump-v0-pink-lead-in:
   <<: *jump_sac_pink
   passive_lead_in: {fraction: 0.5, max_time: 0.5}  # PPO's passive starts' 0.5 s (collapse at 0.89 s)
 
+# Exploration remedy, no reference used: the lead-ins under the saturating map (agents.scoring),
+# where rest is a ≤ -0.9, a finite actor mean: the lead-in critic rated one more relaxed step
+# 0.007 below its own action where the returns tie (scripts/relaxed_prefix.py --critic).
+Jump-v0-pink-lead-in-saturating:
+  <<: *jump_sac_pink
+  passive_lead_in: {fraction: 0.5, max_time: 0.5}
+  action_map: saturating
+
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_sac
   base_env: AnkleJump-v0
