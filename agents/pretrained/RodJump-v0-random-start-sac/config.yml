@@ -1,7 +1,7 @@
-config_name: RodJump-v0-random-start-long
+config_name: RodJump-v0-random-start-saturating
 env_id: RodJump-v0
 algo: sac
-seed: 1
+seed: 0
 timesteps: 300000
 hyperparams:
   base_env: RodJump-v0
@@ -40,10 +40,11 @@ hyperparams:
     start_angle_range:
     - 0.0
     - 1.55
+  action_map: saturating
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 5c41548b720be06b508f151f25fcaa76887aac84 (dirty)
-command: python -m agents.train --env RodJump-v0-random-start-long --algo sac --seed
-  1 --timesteps 300000
+git_revision: 0aa38917f2bfa564976f0f0c1baa04499b87b56b (dirty)
+command: python -m agents.train --env RodJump-v0-random-start-saturating --algo sac
+  --seed 0 --timesteps 300000
