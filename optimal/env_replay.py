@@ -4,10 +4,16 @@ The env holds each action for a control step, so a switch inside a control step 
 the fraction of the step the muscle is on (``Reference.held_excitation``).  The gap between
 this and the simulation core's exact switch times is what a policy acting every control step
 cannot recover.
+
+    python -m optimal.env_replay [--posture squat] [--control-dt 0.01 0.02 0.03]
+
+prints, per control step, the env's jump height and its % of the reference's: what a policy
+acting at that control step could reach at best by holding the optimum's excitations.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 
 from envs.jumper.env import JumpEnv
@@ -36,3 +42,22 @@ def replay(ref: Reference, control_dt: float = 0.01) -> dict[str, float]:
         "env_jump_height": env_h if env_h is not None else -math.inf,
         "control_dt": control_dt,
     }
+
+
+def main(argv: list[str] | None = None) -> None:
+    from optimal.reference import load_reference
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--posture", default="squat")
+    ap.add_argument("--control-dt", nargs="+", type=float, default=[0.01, 0.02, 0.03])
+    args = ap.parse_args(argv)
+    ref = load_reference(posture=args.posture)
+    print(f"| control step (s) | env jump height (cm) | % of the reference ({ref.posture}) |")
+    print("|---|---|---|")
+    for dt in args.control_dt:
+        h = replay(ref, dt)["env_jump_height"]
+        print(f"| {dt:g} | {100 * h:.2f} | {100 * h / ref.jump_height:.2f} |")
+
+
+if __name__ == "__main__":
+    main()

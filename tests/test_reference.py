@@ -58,6 +58,17 @@ def test_replay_through_env_and_core_agree():
     assert out["env_jump_height"] == pytest.approx(ref.jump_height, rel=0.05)
 
 
+def test_replay_cli_prints_the_height_kept_per_control_step(capsys):
+    from optimal.env_replay import main
+
+    main(["--control-dt", "0.01", "0.04"])
+    rows = [line.split("|") for line in capsys.readouterr().out.splitlines()[2:]]
+    kept = [float(r[3]) for r in rows]
+    assert len(kept) == 2
+    # Holding the optimum's excitations for longer steps loses height, a little (99.9 / 98.6 %).
+    assert 99.5 < kept[0] <= 100.0 and 97.0 < kept[1] < kept[0]
+
+
 def test_parametrisation_round_trip():
     rng = np.random.default_rng(0)
     x = rng.uniform(0, 1, 32)

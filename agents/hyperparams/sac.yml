@@ -131,10 +131,17 @@ Jump-v0-pink-lead-in:
 # Exploration remedy, no reference used: the lead-ins under the saturating map (agents.scoring),
 # where rest is a ≤ -0.9, a finite actor mean: the lead-in critic rated one more relaxed step
 # 0.007 below its own action where the returns tie (scripts/relaxed_prefix.py --critic).
-Jump-v0-pink-lead-in-saturating:
+Jump-v0-pink-lead-in-saturating: &jump_sac_lead_in_saturating
   <<: *jump_sac_pink
   passive_lead_in: {fraction: 0.5, max_time: 0.5}
   action_map: saturating
+
+# Exploration remedy, no reference used: the above with 30 ms control steps, tripling what one
+# relaxed decision gains (0.0005-0.0008 m a 10 ms step, under the critic's error); the optimum
+# held per 30 ms step keeps 99.3 % (python -m optimal.env_replay --control-dt 0.03).
+Jump-v0-pink-lead-in-saturating-30ms:
+  <<: *jump_sac_lead_in_saturating
+  env_kwargs: {control_dt: 0.03}
 
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_sac
