@@ -1,7 +1,7 @@
 # SAC hyperparameters keyed by env id (rl-baselines3-zoo layout). Start: zoo's SAC settings for
 # continuous control (hyperparams/sac.yml, e.g. Pendulum-v1, Hopper-v3); changes commented.
 # The runs behind the comments: docs/rl-jump.md, docs/rl-rod.md, docs/discounting.md.
-RodJump-v0:
+RodJump-v0: &rod_sac
   n_timesteps: 30000
   n_envs: 1
   policy: MlpPolicy
@@ -19,6 +19,12 @@ RodJump-v0:
   policy_kwargs:
     net_arch: [64, 64]
   env_kwargs: {}
+
+# Its pushes stop short of the bound under tanh: 99.24 %, 99.97 % with the actions scaled by
+# 1.05 (scripts/action_gain.py); this map reaches the bounds at a = +-0.9 (agents.scoring).
+RodJump-v0-saturating:
+  <<: *rod_sac
+  action_map: saturating
 
 RodJump-v0-random-start: &rod_random_sac
   base_env: RodJump-v0
@@ -194,4 +200,19 @@ AnkleJump-v0-B-pink:
 AnkleJump-v0-C-pink:
   <<: *ankle_sac
   pink_noise: true
+  env_kwargs: {model: C}
+
+# Exploration remedy, no reference used: Jump-v0's relaxed lead-ins (agents.passive_lead_in)
+# under the saturating map: the ankle optimum waits ~0.9 s relaxed, which every SAC seed skipped.
+AnkleJump-v0-A-lead-in-saturating: &ankle_sac_lead_in
+  <<: *ankle_sac
+  passive_lead_in: {fraction: 0.5, max_time: 1.0}  # the optimum's ~0.9 s wait, and more
+  action_map: saturating
+
+AnkleJump-v0-B-lead-in-saturating:
+  <<: *ankle_sac_lead_in
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-lead-in-saturating:
+  <<: *ankle_sac_lead_in
   env_kwargs: {model: C}
