@@ -24,6 +24,7 @@ RodJump-v0: &rod_sac
 # 1.05 (scripts/action_gain.py); this map reaches the bounds at a = +-0.9 (agents.scoring).
 RodJump-v0-saturating:
   <<: *rod_sac
+  base_env: RodJump-v0
   action_map: saturating
 
 RodJump-v0-random-start: &rod_random_sac
