@@ -141,8 +141,9 @@ def _reference_policy(env):
     return optimum
 
 
-def run_table(run_dirs: list[Path]) -> None:
-    """Each run's best policy against the shipped optimum, under the run's own gamma."""
+def run_table(run_dirs: list[Path]) -> set[float]:
+    """Each run's best policy against the shipped optimum, under the run's own gamma; the
+    runs' control steps (s)."""
     import gymnasium as gym
 
     import envs  # noqa: F401
@@ -155,6 +156,7 @@ def run_table(run_dirs: list[Path]) -> None:
         + "|---" * 10
         + "|"
     )
+    control_steps: set[float] = set()
     for run in run_dirs:
         model, cfg, norm = load_agent(Path(run))
         hp = cfg["hyperparams"]
@@ -183,6 +185,8 @@ def run_table(run_dirs: list[Path]) -> None:
             verdict,
         ]
         print("| " + " | ".join(cells) + " |")
+        control_steps.add(float(env.unwrapped.dt))
+    return control_steps
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -191,12 +195,14 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", nargs="+", type=Path, help="trained runs to compare with the optimum")
     args = ap.parse_args(argv)
+    control_steps = {0.01}
     if args.runs:
-        run_table(args.runs)
+        control_steps = run_table(args.runs)
     else:
         rod_table()
         jump_table()
-    print(f"\n(control step 0.01 s; machine: {platform.machine()}, {os.cpu_count()} cores)")
+    steps = ", ".join(f"{dt:g}" for dt in sorted(control_steps))
+    print(f"\n(control step {steps} s; machine: {platform.machine()}, {os.cpu_count()} cores)")
 
 
 if __name__ == "__main__":
