@@ -40,6 +40,7 @@ NON_ALGO_KEYS = (
     "pink_noise",
     "action_mean_init",
     "passive_lead_in",
+    "rest_option",
 )
 # Algorithm keywords that must be plain numbers (SB3 would fail on them only while training).
 _REAL_KEYS = ("gamma", "gae_lambda", "tau", "vf_coef", "max_grad_norm")
@@ -153,6 +154,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     from agents.callbacks import BEST_MODEL_METRICS
     from agents.passive_lead_in import check_passive_lead_in
     from agents.pink_noise import check_pink_noise
+    from agents.rest_option import check_rest_option
     from agents.scoring import ACTION_MAPS
 
     params = set(inspect.signature(algo_class(algo).__init__).parameters) - {"self", "policy"}
@@ -183,6 +185,7 @@ def check_config(algo: str, cfg: dict[str, Any], timesteps: int) -> None:
     _check_ent_coef_anneal(algo, cfg)
     check_pink_noise(cfg)
     check_passive_lead_in(algo, cfg)
+    check_rest_option(algo, cfg)
     _check_action_mean_init(cfg)
     from agents.env_factory import START_WRAPPERS
 

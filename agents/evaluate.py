@@ -95,6 +95,10 @@ def load_agent(model_dir: Path, load: str = "best", checkpoint: Path | None = No
         # uses the buffer.
         warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored", category=UserWarning)
         model = algo_class(cfg["algo"]).load(str(path), device="cpu")
+    if cfg["hyperparams"].get("rest_option"):
+        from agents.rest_option import install_rest_option
+
+        install_rest_option(model)
     norm = None
     stats = _vecnormalize_path(model_dir, path)
     if normalized and not stats.exists():

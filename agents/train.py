@@ -116,6 +116,7 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
 
     from agents.passive_lead_in import install_passive_lead_in
     from agents.pink_noise import install_pink_noise
+    from agents.rest_option import install_rest_option
 
     algo_cls = algo_class(algo)
     if state is None:
@@ -145,6 +146,8 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
         install_pink_noise(model, cfg, seed, 0 if state is None else state.steps)
     if cfg.get("passive_lead_in"):
         install_passive_lead_in(model, cfg, seed, 0 if state is None else state.steps)
+    if cfg.get("rest_option"):
+        install_rest_option(model)
     return model
 
 

@@ -61,14 +61,13 @@ def critic_value(model, obs, action) -> float:
     """The value the actor of an SB3 SAC, TQC or CrossQ maximises at (obs, action)."""
     import torch as th
 
+    from agents.rest_option import critic_values
+
     model.policy.set_training_mode(False)
     with th.no_grad():
         obs_t, _ = model.policy.obs_to_tensor(obs)
         act_t = th.as_tensor(np.asarray(action, np.float32)[None])
-        q = model.critic(obs_t, act_t)
-        if isinstance(q, (tuple, list)):  # SAC, CrossQ: one value per critic, take the lower
-            return float(th.cat(q, dim=1).min())
-        return float(q.mean())  # TQC: (batch, critics, quantiles)
+        return float(critic_values(model.policy, obs_t, act_t)[0])
 
 
 def _episode(model, vecnorm, env, relax, k: int) -> tuple[list[float], np.ndarray | None]:

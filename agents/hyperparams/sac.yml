@@ -146,9 +146,15 @@ Jump-v0-pink-lead-in-saturating: &jump_sac_lead_in_saturating
 # Exploration remedy, no reference used: the above with 30 ms control steps, tripling what one
 # relaxed decision gains (0.0005-0.0008 m a 10 ms step, under the critic's error); the optimum
 # held per 30 ms step keeps 99.3 % (python -m optimal.env_replay --control-dt 0.03).
-Jump-v0-pink-lead-in-saturating-30ms:
+Jump-v0-pink-lead-in-saturating-30ms: &jump_sac_30ms
   <<: *jump_sac_lead_in_saturating
   env_kwargs: {control_dt: 0.03}
+
+# Exploration remedy, no reference used: the above with the rest option (agents.rest_option):
+# there the critic rated resting above the actor's first action and the actor never got there.
+Jump-v0-pink-rest-option:
+  <<: *jump_sac_30ms
+  rest_option: true
 
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_sac

@@ -1,0 +1,71 @@
+"""A rest option beside the actor (config key ``rest_option: true``; SAC, TQC and CrossQ on
+the muscle-driven jumpers): the policy rests, every excitation 0, wherever its own critic
+values resting above the actor's action, in training rollouts and in evaluation alike.
+
+Why: at 30 ms control steps SAC's critic rated relaxing first above the actor's own first
+action in two seeds of three, and the actor, a gradient step on the critic at its own action,
+never got there: Q over the eight excitations is not concave between pushing and resting
+(docs/rl-exploration.md, ``scripts/relaxed_prefix.py --critic``).  Comparing the critic at two
+candidates is the smallest case of maximising Q over actions by search, as QT-Opt
+(Kalashnikov et al. 2018) does with the cross-entropy method.  Rest is the lower bound of the
+agents' [-1, 1] box, excitation 0 under every action map (``agents.scoring.ACTION_MAPS``).
+
+The option lives in the policy's ``_predict``, which SB3 calls for rollouts (then adds any
+action noise, e.g. a relaxed lead-in) and for ``predict``; the actor's loss is SB3's own, so
+the actor keeps learning the best action near its own.  It is not saved in the model file:
+``agents.train`` and ``agents.evaluate`` install it from the run's config.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+REST_ENVS = ("Jump-v0", "JumpLand-v0", "AnkleJump-v0")
+
+
+def check_rest_option(algo: str, cfg: dict[str, Any]) -> None:
+    """``rest_option``: absent, or true or false for an off-policy algorithm on a
+    muscle-driven jumper."""
+    from agents.config import OFF_POLICY
+
+    flag = cfg.get("rest_option")
+    if flag is None:
+        return
+    if not isinstance(flag, bool):
+        raise ValueError(f"rest_option must be true or false, got {flag!r}")
+    if flag and algo not in OFF_POLICY:
+        raise ValueError(f"rest_option compares critic values; the algo is {algo!r}")
+    if flag and cfg["base_env"] not in REST_ENVS:
+        raise ValueError(f"rest_option relaxes muscles; {cfg['base_env']!r} has none")
+
+
+def critic_values(policy, obs, actions):
+    """The value the actor of an SB3 SAC, TQC or CrossQ policy maximises, (batch,): SAC and
+    CrossQ the lower of their critics, TQC the mean of its quantiles."""
+    import torch as th
+
+    q = policy.critic(obs, actions)
+    if isinstance(q, (tuple, list)):  # SAC, CrossQ: (batch, 1) per critic
+        return th.cat(q, dim=1).min(dim=1).values
+    return q.mean(dim=(1, 2))  # TQC: (batch, critics, quantiles)
+
+
+def install_rest_option(model) -> None:
+    """Make ``model``'s policy rest wherever its critic values rest above the actor's action
+    (deterministic or sampled, as SB3 asks)."""
+    import torch as th
+
+    policy = model.policy
+    actor_predict = policy._predict
+
+    def _predict(observation, deterministic: bool = False):
+        action = actor_predict(observation, deterministic=deterministic)
+        rest = th.full_like(action, -1.0)
+        with th.no_grad():
+            better = critic_values(policy, observation, rest) > critic_values(
+                policy, observation, action
+            )
+        return th.where(better[:, None], rest, action)
+
+    _predict.rest_option = True  # how a test or a caller tells the option is installed
+    policy._predict = _predict

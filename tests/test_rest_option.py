@@ -1,0 +1,104 @@
+"""The rest option (agents.rest_option): the policy rests where its critic values rest above
+the actor's action and acts as the actor elsewhere; refused where it does not apply; a run
+trains, resumes and is evaluated with it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import torch as th
+
+from agents.config import check_config, load_config
+from agents.rest_option import critic_values, install_rest_option
+
+CONFIG = "Jump-v0-pink-rest-option"
+
+
+def _sac():
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import envs  # noqa: F401
+    from agents.scoring import SaturatingAction
+
+    venv = make_vec_env("Jump-v0", n_envs=1, wrapper_class=SaturatingAction)
+    return SAC("MlpPolicy", venv, seed=0, learning_starts=0)
+
+
+class _Critic(th.nn.Module):
+    """A stand-in critic of two heads whose value is highest at ``best`` (batch, dim)."""
+
+    def __init__(self, best) -> None:
+        super().__init__()
+        self.best = best
+
+    def set_training_mode(self, mode: bool) -> None:  # as SB3's critics
+        self.train(mode)
+
+    def forward(self, obs, actions):
+        q = -((actions - self.best(actions)) ** 2).sum(dim=1, keepdim=True)
+        return q, q + 1.0
+
+
+def test_the_policy_rests_exactly_where_its_critic_prefers_rest():
+    model = _sac()
+    obs = model.env.reset()
+    actor_action = model.predict(obs, deterministic=True)[0]
+    install_rest_option(model)
+    assert model.policy._predict.rest_option
+    model.policy.critic = _Critic(lambda a: th.full_like(a, -1.0))
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], -np.ones((1, 8)))
+    model.policy.critic = _Critic(lambda a: th.full_like(a, 0.3))  # the actor's side
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], actor_action)
+    # Sampled actions (rollouts) go through the same comparison.
+    model.policy.critic = _Critic(lambda a: th.full_like(a, -1.0))
+    np.testing.assert_array_equal(model.predict(obs, deterministic=False)[0], -np.ones((1, 8)))
+
+
+def test_critic_values_are_what_each_actor_maximises():
+    obs, actions = th.zeros(3, 4), th.zeros(3, 2)
+    q1, q2 = th.tensor([[1.0], [5.0], [2.0]]), th.tensor([[3.0], [4.0], [0.0]])
+
+    class Policy:
+        critic = staticmethod(lambda o, a: (q1, q2))
+
+    assert critic_values(Policy, obs, actions).tolist() == [1.0, 4.0, 0.0]  # SAC: the lower
+    quantiles = th.arange(3 * 2 * 5, dtype=th.float32).reshape(3, 2, 5)
+
+    class Tqc:
+        critic = staticmethod(lambda o, a: quantiles)
+
+    np.testing.assert_allclose(critic_values(Tqc, obs, actions), quantiles.mean(dim=(1, 2)))
+
+
+@pytest.mark.parametrize(
+    ("algo", "config", "change", "match"),
+    [
+        ("sac", CONFIG, {"rest_option": 1}, "true or false"),
+        ("ppo", "Jump-v0", {"rest_option": True}, "critic values"),
+        ("sac", "RodJump-v0-random-start", {"rest_option": True}, "has none"),
+    ],
+)
+def test_rest_option_refused_where_it_does_not_apply(algo, config, change, match):
+    cfg = {**load_config(algo, config), **change}
+    with pytest.raises(ValueError, match=match):
+        check_config(algo, cfg, 1000)
+
+
+def test_a_rest_option_run_trains_resumes_and_evaluates_with_it(tmp_path):
+    import yaml
+
+    from agents.evaluate import load_agent
+    from agents.train import train
+
+    common = {"seed": 0, "run_root": tmp_path, "eval_freq": 200, "eval_episodes": 1}
+    run = train(CONFIG, "sac", timesteps=300, progress=False, **common)
+    train(CONFIG, "sac", timesteps=600, progress=False, resume=run, **common)
+    log = yaml.safe_load((run / "train_log.yml").read_text())
+    assert [seg["timesteps"] for seg in log] == [300, 600]
+    model, cfg, _ = load_agent(run)
+    assert cfg["hyperparams"]["rest_option"] is True
+    assert getattr(model.policy._predict, "rest_option", False)
