@@ -1,8 +1,8 @@
-config_name: RodJump-v0
+config_name: RodJump-v0-saturating
 env_id: RodJump-v0
 algo: sac
 seed: 0
-timesteps: 20000
+timesteps: 30000
 hyperparams:
   n_timesteps: 30000
   n_envs: 1
@@ -23,7 +23,14 @@ hyperparams:
     net_arch:
     - 64
     - 64
+    use_sde: false
   env_kwargs: {}
   base_env: RodJump-v0
-git_revision: 65d547fb97f088466e994fccf5dc57654cba4170 (dirty)
-command: python -m agents.train --env RodJump-v0 --algo sac --seed 0 --timesteps 20000
+  action_map: saturating
+run:
+  eval_freq: 10000
+  eval_episodes: 5
+  save_freq: 10000
+git_revision: 2f15bf7844aed47218b856077f904b13f5033afd
+command: python -m agents.train --env RodJump-v0-saturating --algo sac --seed 0 --timesteps
+  30000
