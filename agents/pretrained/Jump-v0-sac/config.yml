@@ -1,4 +1,4 @@
-config_name: Jump-v0-pink
+config_name: Jump-v0-pink-rest-option
 env_id: Jump-v0
 algo: sac
 seed: 2
@@ -28,7 +28,8 @@ hyperparams:
     optimizer_kwargs:
       foreach: true
     use_sde: false
-  env_kwargs: {}
+  env_kwargs:
+    control_dt: 0.03
   base_env: Jump-v0
   time_feature: true
   replay_buffer_kwargs:
@@ -36,10 +37,15 @@ hyperparams:
     n_steps: 5
     gamma: 1.0
   pink_noise: true
+  passive_lead_in:
+    fraction: 0.5
+    max_time: 0.5
+  action_map: saturating
+  rest_option: true
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: f4211b11e205a26a09f77a0c1e14083f87319d63 (dirty)
-command: python -m agents.train --env Jump-v0-pink --algo sac --seed 2 --timesteps
-  150000
+git_revision: fb0f234859571b2f5a9658c3cbe72acf1fafb810
+command: python -m agents.train --env Jump-v0-pink-rest-option --algo sac --seed 2
+  --timesteps 150000

@@ -1,7 +1,7 @@
-config_name: Jump-v0
+config_name: Jump-v0-pink
 env_id: Jump-v0
 algo: tqc
-seed: 1
+seed: 0
 timesteps: 150000
 hyperparams:
   n_timesteps: 150000
@@ -11,12 +11,12 @@ hyperparams:
   learning_rate: 0.0003
   buffer_size: 300000
   batch_size: 256
-  gamma: 0.99
+  gamma: 1.0
   tau: 0.005
   train_freq: 2
   gradient_steps: 1
   learning_starts: 5000
-  ent_coef: auto
+  ent_coef: auto_0.01
   top_quantiles_to_drop_per_net: 2
   n_steps: 5
   normalize:
@@ -31,9 +31,16 @@ hyperparams:
     use_sde: false
   env_kwargs: {}
   base_env: Jump-v0
+  time_feature: true
+  replay_buffer_kwargs:
+    handle_timeout_termination: false
+    n_steps: 5
+    gamma: 1.0
+  pink_noise: true
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 88d1a3ff5a85458f9b5fb78388e616a2b7be439e (dirty)
-command: python -m agents.train --env Jump-v0 --algo tqc --seed 1 --timesteps 150000
+git_revision: 295c05bf4f49eb7d9922f769a320ad2e785a2b64 (dirty)
+command: python -m agents.train --env Jump-v0-pink --algo tqc --seed 0 --timesteps
+  150000
