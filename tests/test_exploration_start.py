@@ -106,14 +106,15 @@ def test_relaxed_prefix_starts_from_the_deterministic_score_and_ends_at_the_coll
 
     mod = script("relaxed_prefix")
     sac = ROOT / "agents/pretrained/Jump-v0-sac"
-    config, rows = mod.after_prefix(sac, [0, 20, 120])
-    assert config == "Jump-v0-pink"
+    config, rows = mod.after_prefix(sac, [0, 7, 120])
+    assert config == "Jump-v0-pink-rest-option"
     recorded = json.loads((sac / "evaluation.json").read_text())
     assert rows[0][1]["fraction_of_optimal"] == pytest.approx(
         recorded["fraction_of_optimal_mean"], abs=5e-4
     )
-    assert rows[1][1]["fraction_of_optimal"] < rows[0][1]["fraction_of_optimal"] - 0.05
-    assert rows[2][1] is None  # relaxed from the squat the jumper collapses at 0.89 s
+    # Seven more relaxed 30 ms steps, then the policy: higher (88.7 against 86.6 %).
+    assert rows[1][1]["fraction_of_optimal"] > rows[0][1]["fraction_of_optimal"] + 0.01
+    assert rows[2][1] is None  # relaxed from the squat the jumper collapses at 0.9 s
     with pytest.raises(SystemExit, match="got"):
         mod.main([str(sac), "--steps", "-1"])
 
@@ -121,15 +122,15 @@ def test_relaxed_prefix_starts_from_the_deterministic_score_and_ends_at_the_coll
 def test_relaxed_prefix_critic_values_sit_near_the_returns_they_estimate():
     mod = script("relaxed_prefix")
     sac = ROOT / "agents/pretrained/Jump-v0-sac"
-    config, rows = mod.critic_rows(sac, [0, 120])
-    assert config == "Jump-v0-pink"
+    config, rows = mod.critic_rows(sac, [0, 7, 120])
+    assert config == "Jump-v0-pink-rest-option"
     k, q_relax, q_own, ret_relax, ret_own = rows[0]
-    assert k == 0
-    # Its own action from the start: what the critic was trained on, so close to the return.
-    assert q_own == pytest.approx(ret_own, abs=0.02)
-    # One relaxed step first barely changes the return; this critic rates it far lower.
-    assert ret_relax == pytest.approx(ret_own, abs=0.005)
-    assert q_relax < q_own - 0.05
-    assert rows[1][1:] == (None, None, None, None)  # relaxed 120 steps the jumper has collapsed
+    # From the squat this policy rests (agents.rest_option): its own action is rest.
+    assert k == 0 and q_relax == q_own and ret_relax == ret_own
+    assert q_own == pytest.approx(ret_own, abs=0.03)
+    # After 7 relaxed steps resting one more returns more, and its critic rates it lower.
+    _, q_relax, q_own, ret_relax, ret_own = rows[1]
+    assert ret_relax > ret_own and q_relax < q_own - 0.01
+    assert rows[2][1:] == (None, None, None, None)  # relaxed 120 steps the jumper has collapsed
     with pytest.raises(SystemExit, match="off-policy"):
         mod.critic_rows(SHIPPED, [0])

@@ -170,15 +170,15 @@ def test_the_time_feature_counts_a_start_prefix():
     "model, config, gamma",
     [
         ("AnkleJump-v0-C-ppo", "AnkleJump-v0-C-edge-pink", "1"),
-        ("RodJump-v0-sac", "RodJump-v0", "0.99"),
+        ("RodJump-v0-tqc", "RodJump-v0", "0.99"),
     ],
 )
 def test_the_diagnosis_compares_a_run_with_the_optimum_under_its_own_gamma(
     capsys, model, config, gamma
 ):
     """scripts/discount_bias.py --runs: the shipped AnkleJump-v0-C PPO (gamma 1) reaches
-    99.1 % of the optimum and the rod's SAC (gamma 0.99, from lying flat, where pushing at once
-    is optimal under any gamma) 99.1 %, so each one's return under its own gamma is below the
+    99.1 % of the optimum and the rod's TQC (gamma 0.99, from lying flat, where pushing at once
+    is optimal under any gamma) 99.4 %, so each one's return under its own gamma is below the
     optimum's (the rod's: the exact feedback policy's)."""
     mod = script("discount_bias")
     mod.main(["--runs", str(ROOT / "agents/pretrained" / model)])
