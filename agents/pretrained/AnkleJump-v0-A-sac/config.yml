@@ -1,4 +1,4 @@
-config_name: AnkleJump-v0-A
+config_name: AnkleJump-v0-A-lead-in-saturating
 env_id: AnkleJump-v0
 algo: sac
 seed: 0
@@ -34,10 +34,14 @@ hyperparams:
     use_sde: false
   env_kwargs:
     model: A
+  passive_lead_in:
+    fraction: 0.5
+    max_time: 1.0
+  action_map: saturating
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: aed0f64e195982f8ef914d82e0843dc17e7395e1 (dirty)
-command: python -m agents.train --env AnkleJump-v0-A --algo sac --seed 0 --timesteps
-  150000
+git_revision: a070c614088368a1616cff1e10ab434be7a92ca6
+command: python -m agents.train --env AnkleJump-v0-A-lead-in-saturating --algo sac
+  --seed 0 --timesteps 150000

@@ -1,7 +1,7 @@
-config_name: AnkleJump-v0-B-pink
+config_name: AnkleJump-v0-B-lead-in-saturating
 env_id: AnkleJump-v0
 algo: sac
-seed: 0
+seed: 1
 timesteps: 150000
 hyperparams:
   base_env: AnkleJump-v0
@@ -34,11 +34,14 @@ hyperparams:
     use_sde: false
   env_kwargs:
     model: B
-  pink_noise: true
+  passive_lead_in:
+    fraction: 0.5
+    max_time: 1.0
+  action_map: saturating
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: e317a6e19b98c16cc6dc03c97825d81bc7608eb4 (dirty)
-command: python -m agents.train --env AnkleJump-v0-B-pink --algo sac --seed 0 --timesteps
-  150000
+git_revision: fb0f234859571b2f5a9658c3cbe72acf1fafb810 (dirty)
+command: python -m agents.train --env AnkleJump-v0-B-lead-in-saturating --algo sac
+  --seed 1 --timesteps 150000

@@ -1,7 +1,7 @@
-config_name: AnkleJump-v0-C
+config_name: AnkleJump-v0-C-lead-in-saturating
 env_id: AnkleJump-v0
 algo: sac
-seed: 0
+seed: 2
 timesteps: 150000
 hyperparams:
   base_env: AnkleJump-v0
@@ -34,10 +34,14 @@ hyperparams:
     use_sde: false
   env_kwargs:
     model: C
+  passive_lead_in:
+    fraction: 0.5
+    max_time: 1.0
+  action_map: saturating
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: aed0f64e195982f8ef914d82e0843dc17e7395e1 (dirty)
-command: python -m agents.train --env AnkleJump-v0-C --algo sac --seed 0 --timesteps
-  150000
+git_revision: 025383a12cfb59dd7b0a70dca55e1e3c5131cbe4
+command: python -m agents.train --env AnkleJump-v0-C-lead-in-saturating --algo sac
+  --seed 2 --timesteps 150000
