@@ -37,6 +37,21 @@ def script(name: str):
     return mod
 
 
+def train_and_resume(tmp_path: Path, config: str, algo: str) -> Path:
+    """300 steps of ``agents.train.train`` (seed 0), resumed to 600: the run folder, its
+    train_log checked to hold both segments."""
+    import yaml
+
+    from agents.train import train
+
+    common = {"seed": 0, "run_root": tmp_path, "eval_freq": 200, "eval_episodes": 1}
+    run = train(config, algo, timesteps=300, progress=False, **common)
+    train(config, algo, timesteps=600, progress=False, resume=run, **common)
+    log = yaml.safe_load((run / "train_log.yml").read_text())
+    assert [seg["timesteps"] for seg in log] == [300, 600]
+    return run
+
+
 def registered_env_ids() -> list[str]:
     """Ids of the gymnasium registry whose entry point is in this package (``envs.``)."""
     return sorted(

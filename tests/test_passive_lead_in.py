@@ -9,7 +9,6 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-import yaml
 
 from agents.config import check_config, load_config
 from agents.passive_lead_in import PassiveLeadIn, install_passive_lead_in, lead_in_steps
@@ -115,10 +114,6 @@ def test_passive_lead_in_refused_where_it_does_not_apply(algo, change, match):
 
 
 def test_a_lead_in_run_trains_and_resumes(tmp_path):
-    from agents.train import train
+    from tests.conftest import train_and_resume
 
-    common = {"seed": 0, "run_root": tmp_path, "eval_freq": 200, "eval_episodes": 1}
-    run = train(CONFIG, "sac", timesteps=300, progress=False, **common)
-    train(CONFIG, "sac", timesteps=600, progress=False, resume=run, **common)
-    log = yaml.safe_load((run / "train_log.yml").read_text())
-    assert [seg["timesteps"] for seg in log] == [300, 600]
+    train_and_resume(tmp_path, CONFIG, "sac")

@@ -89,16 +89,10 @@ def test_rest_option_refused_where_it_does_not_apply(algo, config, change, match
 
 
 def test_a_rest_option_run_trains_resumes_and_evaluates_with_it(tmp_path):
-    import yaml
-
     from agents.evaluate import load_agent
-    from agents.train import train
+    from tests.conftest import train_and_resume
 
-    common = {"seed": 0, "run_root": tmp_path, "eval_freq": 200, "eval_episodes": 1}
-    run = train(CONFIG, "sac", timesteps=300, progress=False, **common)
-    train(CONFIG, "sac", timesteps=600, progress=False, resume=run, **common)
-    log = yaml.safe_load((run / "train_log.yml").read_text())
-    assert [seg["timesteps"] for seg in log] == [300, 600]
+    run = train_and_resume(tmp_path, CONFIG, "sac")
     model, cfg, _ = load_agent(run)
     assert cfg["hyperparams"]["rest_option"] is True
     assert getattr(model.policy._predict, "rest_option", False)
