@@ -152,9 +152,15 @@ Jump-v0-pink-lead-in-saturating-30ms: &jump_sac_30ms
 
 # Exploration remedy, no reference used: the above with the rest option (agents.rest_option):
 # there the critic rated resting above the actor's first action and the actor never got there.
-Jump-v0-pink-rest-option:
+Jump-v0-pink-rest-option: &jump_sac_rest_option
   <<: *jump_sac_30ms
   rest_option: true
+
+# The issue's whole off-policy budget: at 150k the rest stopped where the critic undervalued
+# resting in the sunk states it had rarely seen (0.03-0.06 m low, docs/rl-exploration.md).
+Jump-v0-pink-rest-option-long:
+  <<: *jump_sac_rest_option
+  n_timesteps: 300000
 
 # AnkleJump-v0, one config per torque model (envs.ankle: A, B, C), B and C as A.
 AnkleJump-v0-A: &ankle_sac
