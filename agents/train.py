@@ -116,7 +116,7 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
 
     from agents.passive_lead_in import install_passive_lead_in
     from agents.pink_noise import install_pink_noise
-    from agents.rest_option import install_rest_option
+    from agents.rest_option import BOOTSTRAP, install_rest_option, install_rest_targets
 
     algo_cls = algo_class(algo)
     if state is None:
@@ -148,6 +148,8 @@ def _model(run_dir: Path, algo: str, seed: int, cfg: dict[str, Any], venv, state
         install_passive_lead_in(model, cfg, seed, 0 if state is None else state.steps)
     if cfg.get("rest_option"):
         install_rest_option(model)
+    if cfg.get("rest_option") == BOOTSTRAP:
+        install_rest_targets(model)
     return model
 
 

@@ -12,7 +12,7 @@ pytest.importorskip("stable_baselines3")
 import torch as th
 
 from agents.config import check_config, load_config
-from agents.rest_option import critic_values, install_rest_option
+from agents.rest_option import critic_values, install_rest_option, install_rest_targets
 
 CONFIG = "Jump-v0-pink-rest-option"
 
@@ -58,6 +58,42 @@ def test_the_policy_rests_exactly_where_its_critic_prefers_rest():
     np.testing.assert_array_equal(model.predict(obs, deterministic=False)[0], -np.ones((1, 8)))
 
 
+def test_the_targets_rest_exactly_where_the_critic_prefers_rest():
+    model = _sac()
+    obs = th.as_tensor(model.env.reset(), dtype=th.float32).repeat(4, 1)
+    install_rest_targets(model)
+    log_prob_of = model.policy.actor.action_log_prob
+    assert log_prob_of.rest_targets
+    model.policy.critic = _Critic(lambda a: th.full_like(a, -1.0))
+    with th.no_grad():  # a target: rest, with no entropy term
+        actions, log_prob = log_prob_of(obs)
+    assert (actions == -1.0).all() and (log_prob == 0.0).all()
+    actions, log_prob = log_prob_of(obs)  # the actor's loss: its own samples
+    assert (actions > -1.0).all() and log_prob.requires_grad
+    model.policy.critic = _Critic(lambda a: a.detach())  # every action as good as rest
+    with th.no_grad():
+        actions, log_prob = log_prob_of(obs)
+    assert (actions > -1.0).all() and (log_prob != 0.0).all()
+
+
+def test_sb3_asks_for_next_actions_once_per_gradient_step_without_gradients(monkeypatch):
+    """What install_rest_targets relies on in SB3's train: one call under no_grad a step."""
+    import agents.rest_option as rest_option
+
+    model = _sac()
+    model.learn(300)
+    install_rest_targets(model)
+    calls = []
+
+    def counted(policy, obs, actions):
+        calls.append(th.is_grad_enabled())
+        return critic_values(policy, obs, actions)
+
+    monkeypatch.setattr(rest_option, "critic_values", counted)
+    model.train(gradient_steps=3, batch_size=16)
+    assert calls == [False] * 6  # rest and the actor's sample, at each of three steps
+
+
 def test_critic_values_are_what_each_actor_maximises():
     obs, actions = th.zeros(3, 4), th.zeros(3, 2)
     q1, q2 = th.tensor([[1.0], [5.0], [2.0]]), th.tensor([[3.0], [4.0], [0.0]])
@@ -77,7 +113,8 @@ def test_critic_values_are_what_each_actor_maximises():
 @pytest.mark.parametrize(
     ("algo", "config", "change", "match"),
     [
-        ("sac", CONFIG, {"rest_option": 1}, "true or false"),
+        ("sac", CONFIG, {"rest_option": 1}, "true, false or 'bootstrap'"),
+        ("crossq", "Jump-v0-pink", {"rest_option": "bootstrap"}, "target critic"),
         ("ppo", "Jump-v0", {"rest_option": True}, "critic values"),
         ("sac", "RodJump-v0-random-start", {"rest_option": True}, "has none"),
     ],
@@ -95,4 +132,14 @@ def test_a_rest_option_run_trains_resumes_and_evaluates_with_it(tmp_path):
     run = train_and_resume(tmp_path, CONFIG, "sac")
     model, cfg, _ = load_agent(run)
     assert cfg["hyperparams"]["rest_option"] is True
+    assert getattr(model.policy._predict, "rest_option", False)
+
+
+def test_a_bootstrapped_rest_option_run_trains_and_resumes_with_it(tmp_path):
+    from agents.evaluate import load_agent
+    from tests.conftest import train_and_resume
+
+    run = train_and_resume(tmp_path, "Jump-v0-pink-rest-bootstrap", "sac")
+    model, cfg, _ = load_agent(run)
+    assert cfg["hyperparams"]["rest_option"] == "bootstrap"
     assert getattr(model.policy._predict, "rest_option", False)

@@ -156,6 +156,12 @@ Jump-v0-pink-rest-option: &jump_sac_rest_option
   <<: *jump_sac_30ms
   rest_option: true
 
+# The above with the option in the critic's targets too: there the critic valued resting as
+# resting once and then pushing, and the rest stopped after 0.21 s (agents.rest_option).
+Jump-v0-pink-rest-bootstrap:
+  <<: *jump_sac_rest_option
+  rest_option: bootstrap
+
 # The issue's whole off-policy budget: at 150k the rest stopped where the critic undervalued
 # resting in the sunk states it had rarely seen (0.03-0.06 m low, docs/rl-exploration.md).
 Jump-v0-pink-rest-option-long:
