@@ -122,12 +122,13 @@ def starts_vary(cfg: dict) -> bool:
 
 def agent_steps(model, norm, env, obs, deterministic: bool = True):
     """Steps ``env`` from ``obs`` with the agent's actions to the episode's end: yields, per
-    step, the normalised observation the action came from, the action and the step's info."""
+    step, the normalised observation the action came from, the action, the step's reward and
+    its info."""
     while True:
         o = norm.normalize_obs(obs[None]) if norm is not None else obs[None]
         action = model.predict(o, deterministic=deterministic)[0][0]
-        obs, _, term, trunc, info = env.step(action)
-        yield o, action, info
+        obs, reward, term, trunc, info = env.step(action)
+        yield o, action, float(reward), info
         if term or trunc:
             return
 
@@ -145,7 +146,7 @@ def run_episode(
     start_angle = info.get("start_angle")
     h_start = h_min = info["height_function"]
     rows, frames = [], []
-    for _, action, info in agent_steps(model, norm, env, obs, deterministic):
+    for _, action, _, info in agent_steps(model, norm, env, obs, deterministic):
         h_min = min(h_min, info["height_function"])
         if record:
             u = env.unwrapped

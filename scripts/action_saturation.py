@@ -45,7 +45,7 @@ def clipped_share(run: Path) -> dict:
     obs, _ = env.reset(seed=0)
     torch.manual_seed(0)
     p, means, spread = [], [], []
-    for o, _, info in agent_steps(model, vecnorm, env, obs):  # noqa: B007 (the last is returned)
+    for o, _, _, info in agent_steps(model, vecnorm, env, obs):  # noqa: B007 (the last is returned)
         o = torch.as_tensor(o, dtype=torch.float32)
         with torch.no_grad():
             dist = model.policy.get_distribution(o)

@@ -51,7 +51,7 @@ def after_prefix(run: Path, steps: list[int]) -> tuple[str, list[tuple[int, dict
             if ended:
                 break
         if not ended:
-            for _, _, info in agent_steps(model, vecnorm, env, obs):  # noqa: B007 (the last)
+            for _, _, _, info in agent_steps(model, vecnorm, env, obs):  # noqa: B007 (the last)
                 pass
         rows.append((k, None if ended else info))
     return cfg["config_name"], rows
@@ -73,6 +73,8 @@ def critic_value(model, obs, action) -> float:
 def _episode(model, vecnorm, env, relax, k: int) -> tuple[list[float], np.ndarray | None]:
     """Rewards of the episode with ``k`` relaxed steps first, then the policy; and the
     normalised observation after the prefix (None if the prefix ends the episode)."""
+    from agents.evaluate import agent_steps
+
     obs, _ = env.reset(seed=0)
     rewards = []
     for _ in range(k):
@@ -80,13 +82,10 @@ def _episode(model, vecnorm, env, relax, k: int) -> tuple[list[float], np.ndarra
         rewards.append(float(r))
         if term or trunc:
             return rewards, None
-    seen = vecnorm.normalize_obs(obs[None]) if vecnorm is not None else obs[None]
-    done = False
-    while not done:
-        o = vecnorm.normalize_obs(obs[None]) if vecnorm is not None else obs[None]
-        obs, r, term, trunc, _ = env.step(model.predict(o, deterministic=True)[0][0])
-        rewards.append(float(r))
-        done = term or trunc
+    seen = None
+    for o, _, r, _ in agent_steps(model, vecnorm, env, obs):
+        seen = o if seen is None else seen
+        rewards.append(r)
     return rewards, seen
 
 

@@ -31,7 +31,7 @@ def policy_trace(run: Path) -> dict:
     env = evaluation_env(cfg)
     obs, info = env.reset(seed=0)
     t, u, h = [0.0], [], [info["height_function"]]
-    for _, action, info in agent_steps(model, norm, env, obs):
+    for _, action, _, info in agent_steps(model, norm, env, obs):
         u.append(np.clip(env.action(action), 0.0, 1.0))
         t.append(info["time"])
         h.append(info["height_function"])
