@@ -29,6 +29,7 @@ from agents.scoring import (
     MONITOR_KEYWORDS,
     Score,
     episode_steps,
+    rectified_excitation,
     saturating_excitation,
 )
 
@@ -82,8 +83,7 @@ class NativeVecEnv(VecEnv):
         if action_map == "affine":  # agents.scoring.rescale_action: gymnasium's RescaleAction
             _, _, self._to_env = rescale_box(env_space, lo, hi)
         elif action_map == "rectified":  # agents.scoring.RectifiedAction
-            dtype = env_space.dtype
-            self._to_env = lambda a: np.clip(np.asarray(a, np.float64), 0.0, 1.0).astype(dtype)
+            self._to_env = partial(rectified_excitation, dtype=env_space.dtype)
         else:  # agents.scoring.SaturatingAction
             self._to_env = partial(saturating_excitation, dtype=env_space.dtype)
         obs_space = first.observation_space

@@ -207,6 +207,11 @@ def agent_view(env: gym.Env, use_time_feature: bool = False, action_map: str = "
     return RectifiedAction(env) if action_map == "rectified" else SaturatingAction(env)
 
 
+def rectified_excitation(action, dtype=np.float32) -> np.ndarray:
+    """[-1, 1] to [0, 1] as the positive part, u = max(a, 0) (:class:`RectifiedAction`)."""
+    return np.clip(np.asarray(action, dtype=np.float64), 0.0, 1.0).astype(dtype)
+
+
 def saturating_excitation(action, dtype=np.float32) -> np.ndarray:
     """[-1, 1] to [0, 1], affine with the bounds reached at a = -+``SATURATION_REACH``, clipped
     beyond (:class:`SaturatingAction`)."""
@@ -245,7 +250,7 @@ class RectifiedAction(_UnitBoxAction):
     """
 
     def to_env(self, a: np.ndarray) -> np.ndarray:
-        return np.clip(a, 0.0, 1.0).astype(self._dtype)
+        return rectified_excitation(a, self._dtype)
 
 
 class SaturatingAction(_UnitBoxAction):
