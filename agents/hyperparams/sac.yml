@@ -158,9 +158,15 @@ Jump-v0-pink-rest-option: &jump_sac_rest_option
 
 # The above with the option in the critic's targets too: there the critic valued resting as
 # resting once and then pushing, and the rest stopped after 0.21 s (agents.rest_option).
-Jump-v0-pink-rest-bootstrap:
+Jump-v0-pink-rest-bootstrap: &jump_sac_rest_bootstrap
   <<: *jump_sac_rest_option
   rest_option: bootstrap
+
+# The above with one-step targets: its critic's value of resting after 0.21 s relaxed was 0.04
+# below its own one-step backup there, the 5-step returns carrying older policies' pushes.
+Jump-v0-pink-rest-bootstrap-1step:
+  <<: *jump_sac_rest_bootstrap
+  n_steps: 1
 
 # The issue's whole off-policy budget: at 150k the rest stopped where the critic undervalued
 # resting in the sunk states it had rarely seen (0.03-0.06 m low, docs/rl-exploration.md).
