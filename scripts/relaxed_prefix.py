@@ -12,7 +12,11 @@ valley.  A prefix that ends the episode (a collapse) gives no row.  Jump-v0 and 
 
 ``--critic`` (SAC, TQC, CrossQ) asks the run's critic instead: after ``k`` relaxed steps, its
 value of relaxing one step more and of the policy's own action, beside the returns each
-actually gives (the rest of the episode's rewards, the policy acting after that step).  The
+actually gives (the rest of the episode's rewards, the policy acting after that step), and
+its one-step backup of relaxing: that step's reward plus gamma times its own higher value of
+relaxing and of the policy's action at the state that step leads to (the rest option's
+choice, ``agents.rest_option``).  A value of relaxing far from its own backup is a critic
+that has not fit the one-step Bellman equation there.  The
 critic's value is what the actor climbs (SAC and CrossQ: the lower of the two critics; TQC:
 the mean of the quantiles), and a soft critic also counts the entropy bonus, small once
 ``ent_coef`` has fallen.  If the returns rank relaxing first and the critic ranks the
@@ -90,9 +94,10 @@ def _episode(model, vecnorm, env, relax, k: int) -> tuple[list[float], np.ndarra
 
 
 def critic_rows(run: Path, steps: list[int]) -> tuple[str, list[tuple]]:
-    """Per prefix length k: (k, critic's value of relaxing, of the policy's action, return
-    after relaxing, return of the policy's action), the returns from step k on; None values
-    where a prefix of k or k + 1 steps ends the episode."""
+    """Per prefix length k: (k, critic's value of relaxing, of the policy's action, its
+    one-step backup of relaxing, return after relaxing, return of the policy's action), the
+    returns from step k on; None values where a prefix of k or k + 1 steps ends the
+    episode."""
     from agents.env_factory import evaluation_env
     from agents.evaluate import load_agent
 
@@ -106,23 +111,27 @@ def critic_rows(run: Path, steps: list[int]) -> tuple[str, list[tuple]]:
         own, seen = _episode(model, vecnorm, env, relax, k)
         more, after = _episode(model, vecnorm, env, relax, k + 1)
         if seen is None or after is None:
-            rows.append((k, None, None, None, None))
+            rows.append((k, None, None, None, None, None))
             continue
         action = model.predict(seen, deterministic=True)[0][0]
+        next_action = model.predict(after, deterministic=True)[0][0]
+        backup = more[k] + model.gamma * max(
+            critic_value(model, after, relax), critic_value(model, after, next_action)
+        )
         rows.append((k, critic_value(model, seen, relax), critic_value(model, seen, action),
-                     sum(more[k:]), sum(own[k:])))  # fmt: skip
+                     backup, sum(more[k:]), sum(own[k:])))  # fmt: skip
     return cfg["config_name"], rows
 
 
 def _print_critic(runs: list[Path], steps: list[int]) -> None:
     print("| run | config | relaxed steps | critic: relax | critic: own action | "
-          "return: relax | return: own action |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|")
+          "critic: backup of relax | return: relax | return: own action |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
     for run in runs:
         config, rows = critic_rows(run, steps)
         for k, *values in rows:
             if values[0] is None:
-                print(f"| {run.name} | {config} | {k} | (the prefix ends the episode) | | | |")
+                print(f"| {run.name} | {config} | {k} | (the prefix ends the episode) | | | | |")
                 continue
             print(f"| {run.name} | {config} | {k} | " + " | ".join(f"{v:.4f}" for v in values)
                   + " |")  # fmt: skip

@@ -124,13 +124,15 @@ def test_relaxed_prefix_critic_values_sit_near_the_returns_they_estimate():
     sac = ROOT / "agents/pretrained/Jump-v0-sac"
     config, rows = mod.critic_rows(sac, [0, 7, 120])
     assert config == "Jump-v0-pink-rest-option"
-    k, q_relax, q_own, ret_relax, ret_own = rows[0]
+    k, q_relax, q_own, _, ret_relax, ret_own = rows[0]
     # From the squat this policy rests (agents.rest_option): its own action is rest.
     assert k == 0 and q_relax == q_own and ret_relax == ret_own
     assert q_own == pytest.approx(ret_own, abs=0.03)
-    # After 7 relaxed steps resting one more returns more, and its critic rates it lower.
-    _, q_relax, q_own, ret_relax, ret_own = rows[1]
+    # After 7 relaxed steps resting one more returns more, and its critic rates it lower, and
+    # lower than its own one-step backup of resting: it has not fit its Bellman equation there.
+    _, q_relax, q_own, backup, ret_relax, ret_own = rows[1]
     assert ret_relax > ret_own and q_relax < q_own - 0.01
-    assert rows[2][1:] == (None, None, None, None)  # relaxed 120 steps the jumper has collapsed
+    assert q_relax < backup - 0.01
+    assert rows[2][1:] == (None,) * 5  # relaxed 120 steps the jumper has collapsed
     with pytest.raises(SystemExit, match="off-policy"):
         mod.critic_rows(SHIPPED, [0])
