@@ -164,14 +164,9 @@ Jump-v0-pink-rest-bootstrap: &jump_sac_rest_bootstrap
 
 # The above with one-step targets: its critic's value of resting after 0.21 s relaxed was 0.04
 # below its own one-step backup there, the 5-step returns carrying older policies' pushes.
-Jump-v0-pink-rest-bootstrap-1step: &jump_sac_rest_bootstrap_1step
+Jump-v0-pink-rest-bootstrap-1step:
   <<: *jump_sac_rest_bootstrap
   n_steps: 1
-
-# The issue's whole off-policy budget for it: at 80k steps it was above every 150k run before.
-Jump-v0-pink-rest-bootstrap-1step-long:
-  <<: *jump_sac_rest_bootstrap_1step
-  n_timesteps: 300000
 
 # The issue's whole off-policy budget: at 150k the rest stopped where the critic undervalued
 # resting in the sunk states it had rarely seen (0.03-0.06 m low, docs/rl-exploration.md).
