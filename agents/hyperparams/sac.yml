@@ -241,17 +241,3 @@ AnkleJump-v0-B-lead-in-saturating:
 AnkleJump-v0-C-lead-in-saturating:
   <<: *ankle_sac_lead_in
   env_kwargs: {model: C}
-
-# Exploration remedy, no reference used: the above with the rest option in rollouts and the
-# critic's targets (agents.rest_option): every seed fell relaxed, none rose onto the toes.
-AnkleJump-v0-A-rest-bootstrap: &ankle_sac_rest_bootstrap
-  <<: *ankle_sac_lead_in
-  rest_option: bootstrap
-
-AnkleJump-v0-B-rest-bootstrap:
-  <<: *ankle_sac_rest_bootstrap
-  env_kwargs: {model: B}
-
-AnkleJump-v0-C-rest-bootstrap:
-  <<: *ankle_sac_rest_bootstrap
-  env_kwargs: {model: C}
