@@ -23,7 +23,7 @@ rated resting 0.034 m below what resting returned, and stopped.  With ``bootstra
 action of every target is chosen as the rollouts choose it (rest where the online critic
 values it above the actor's sample, with no entropy term for that deterministic choice) and
 valued by the target critic, as Double Q-learning (van Hasselt et al. 2016) selects with one
-network and evaluates with the other.  It acts through one-step targets only: under SB3's
+network and evaluates with the other.  It paid only with one-step targets: under SB3's
 n-step returns the first n - 1 rewards are the behaviour's, and the critic stayed 0.04 below
 its own backup of resting (docs/rl-exploration.md, "the critic's targets at rest").
 """
