@@ -106,15 +106,16 @@ def test_relaxed_prefix_starts_from_the_deterministic_score_and_ends_at_the_coll
 
     mod = script("relaxed_prefix")
     sac = ROOT / "agents/pretrained/Jump-v0-sac"
-    config, rows = mod.after_prefix(sac, [0, 7, 120])
-    assert config == "Jump-v0-pink-rest-option"
+    config, rows = mod.after_prefix(sac, [0, 7, 14, 120])
+    assert config == "Jump-v0-pink-rest-bootstrap-1step"
     recorded = json.loads((sac / "evaluation.json").read_text())
-    assert rows[0][1]["fraction_of_optimal"] == pytest.approx(
-        recorded["fraction_of_optimal_mean"], abs=5e-4
-    )
-    # Seven more relaxed 30 ms steps, then the policy: higher (88.7 against 86.6 %).
-    assert rows[1][1]["fraction_of_optimal"] > rows[0][1]["fraction_of_optimal"] + 0.01
-    assert rows[2][1] is None  # relaxed from the squat the jumper collapses at 0.9 s
+    score = rows[0][1]["fraction_of_optimal"]
+    assert score == pytest.approx(recorded["fraction_of_optimal_mean"], abs=5e-4)
+    # This policy rests its first seven 30 ms steps itself (agents.rest_option): the same jump.
+    assert rows[1][1]["fraction_of_optimal"] == score
+    # Fourteen relaxed steps, then the policy: lower (76.4 against 91.8 %).
+    assert rows[2][1]["fraction_of_optimal"] < score - 0.1
+    assert rows[3][1] is None  # relaxed from the squat the jumper collapses at 0.9 s
     with pytest.raises(SystemExit, match="got"):
         mod.main([str(sac), "--steps", "-1"])
 
@@ -122,17 +123,18 @@ def test_relaxed_prefix_starts_from_the_deterministic_score_and_ends_at_the_coll
 def test_relaxed_prefix_critic_values_sit_near_the_returns_they_estimate():
     mod = script("relaxed_prefix")
     sac = ROOT / "agents/pretrained/Jump-v0-sac"
-    config, rows = mod.critic_rows(sac, [0, 7, 120])
-    assert config == "Jump-v0-pink-rest-option"
-    k, q_relax, q_own, _, ret_relax, ret_own = rows[0]
+    config, rows = mod.critic_rows(sac, [0, 10, 120])
+    assert config == "Jump-v0-pink-rest-bootstrap-1step"
+    k, q_relax, q_own, backup, ret_relax, ret_own = rows[0]
     # From the squat this policy rests (agents.rest_option): its own action is rest.
     assert k == 0 and q_relax == q_own and ret_relax == ret_own
     assert q_own == pytest.approx(ret_own, abs=0.03)
-    # After 7 relaxed steps resting one more returns more, and its critic rates it lower, and
-    # lower than its own one-step backup of resting: it has not fit its Bellman equation there.
+    # One-step targets with the option in them: its value of resting is its own backup.
+    assert q_relax == pytest.approx(backup, abs=0.003)
+    # After 10 relaxed steps pushing returns more, and its critic ranks it so.
     _, q_relax, q_own, backup, ret_relax, ret_own = rows[1]
-    assert ret_relax > ret_own and q_relax < q_own - 0.01
-    assert q_relax < backup - 0.01
+    assert ret_relax < ret_own and q_relax < q_own
+    assert q_relax == pytest.approx(backup, abs=0.003)
     assert rows[2][1:] == (None,) * 5  # relaxed 120 steps the jumper has collapsed
     with pytest.raises(SystemExit, match="off-policy"):
         mod.critic_rows(SHIPPED, [0])

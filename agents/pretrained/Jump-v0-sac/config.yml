@@ -1,8 +1,8 @@
-config_name: Jump-v0-pink-rest-option
+config_name: Jump-v0-pink-rest-bootstrap-1step
 env_id: Jump-v0
 algo: sac
-seed: 2
-timesteps: 150000
+seed: 0
+timesteps: 300000
 hyperparams:
   n_timesteps: 150000
   n_envs: 1
@@ -17,7 +17,7 @@ hyperparams:
   gradient_steps: 1
   learning_starts: 5000
   ent_coef: auto_0.01
-  n_steps: 5
+  n_steps: 1
   normalize:
     norm_obs: true
     norm_reward: false
@@ -34,18 +34,16 @@ hyperparams:
   time_feature: true
   replay_buffer_kwargs:
     handle_timeout_termination: false
-    n_steps: 5
-    gamma: 1.0
   pink_noise: true
   passive_lead_in:
     fraction: 0.5
     max_time: 0.5
   action_map: saturating
-  rest_option: true
+  rest_option: bootstrap
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: fb0f234859571b2f5a9658c3cbe72acf1fafb810
-command: python -m agents.train --env Jump-v0-pink-rest-option --algo sac --seed 2
-  --timesteps 150000
+git_revision: e7a71439f2dae623fc4c5d59cc9d2306413f0d04
+command: python -m agents.train --env Jump-v0-pink-rest-bootstrap-1step --algo sac
+  --seed 0 --timesteps 150000
