@@ -241,3 +241,18 @@ AnkleJump-v0-B-lead-in-saturating:
 AnkleJump-v0-C-lead-in-saturating:
   <<: *ankle_sac_lead_in
   env_kwargs: {model: C}
+
+# Exploration remedy, no reference used: the above with the rest option in rollouts and in
+# one-step critic targets, Jump-v0's best off-policy config (agents.rest_option).
+AnkleJump-v0-A-rest-bootstrap-1step: &ankle_sac_rest_bootstrap
+  <<: *ankle_sac_lead_in
+  rest_option: bootstrap
+  n_steps: 1              # under 5-step returns the critic did not fit its backup of resting
+
+AnkleJump-v0-B-rest-bootstrap-1step:
+  <<: *ankle_sac_rest_bootstrap
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-rest-bootstrap-1step:
+  <<: *ankle_sac_rest_bootstrap
+  env_kwargs: {model: C}
