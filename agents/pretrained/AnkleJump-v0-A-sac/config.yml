@@ -1,7 +1,7 @@
-config_name: AnkleJump-v0-A-lead-in-saturating
+config_name: AnkleJump-v0-A-rest-bootstrap-1step
 env_id: AnkleJump-v0
 algo: sac
-seed: 0
+seed: 2
 timesteps: 150000
 hyperparams:
   base_env: AnkleJump-v0
@@ -16,14 +16,12 @@ hyperparams:
   time_feature: true
   replay_buffer_kwargs:
     handle_timeout_termination: false
-    n_steps: 5
-    gamma: 1.0
   tau: 0.005
   train_freq: 2
   gradient_steps: 1
   learning_starts: 5000
   ent_coef: auto_0.01
-  n_steps: 5
+  n_steps: 1
   normalize:
     norm_obs: true
     norm_reward: true
@@ -38,10 +36,11 @@ hyperparams:
     fraction: 0.5
     max_time: 1.0
   action_map: saturating
+  rest_option: bootstrap
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: a070c614088368a1616cff1e10ab434be7a92ca6
-command: python -m agents.train --env AnkleJump-v0-A-lead-in-saturating --algo sac
-  --seed 0 --timesteps 150000
+git_revision: 9a45348d422884a4394f71a328d825e81810a284
+command: python -m agents.train --env AnkleJump-v0-A-rest-bootstrap-1step --algo sac
+  --seed 2 --timesteps 150000
