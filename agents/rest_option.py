@@ -71,6 +71,15 @@ def critic_values(policy, obs, actions):
     return q.mean(dim=(1, 2))  # TQC: (batch, critics, quantiles)
 
 
+def rest_where_better(policy, obs, actions):
+    """Rest (the box's lower bound, shaped as ``actions``) and, per row, whether the policy's
+    critic values it above ``actions``: the option's one choice, in rollouts and targets."""
+    import torch as th
+
+    rest = th.full_like(actions, -1.0)
+    return rest, critic_values(policy, obs, rest) > critic_values(policy, obs, actions)
+
+
 def install_rest_option(model) -> None:
     """Make ``model``'s policy rest wherever its critic values rest above the actor's action
     (deterministic or sampled, as SB3 asks)."""
@@ -81,11 +90,8 @@ def install_rest_option(model) -> None:
 
     def _predict(observation, deterministic: bool = False):
         action = actor_predict(observation, deterministic=deterministic)
-        rest = th.full_like(action, -1.0)
         with th.no_grad():
-            better = critic_values(policy, observation, rest) > critic_values(
-                policy, observation, action
-            )
+            rest, better = rest_where_better(policy, observation, action)
         return th.where(better[:, None], rest, action)
 
     _predict.rest_option = True  # how a test or a caller tells the option is installed
@@ -109,8 +115,7 @@ def install_rest_targets(model) -> None:
         actions, log_prob = actor_log_prob(obs)
         if th.is_grad_enabled():
             return actions, log_prob
-        rest = th.full_like(actions, -1.0)
-        better = critic_values(policy, obs, rest) > critic_values(policy, obs, actions)
+        rest, better = rest_where_better(policy, obs, actions)
         return (
             th.where(better[:, None], rest, actions),
             th.where(better, th.zeros_like(log_prob), log_prob),

@@ -135,11 +135,22 @@ def test_a_rest_option_run_trains_resumes_and_evaluates_with_it(tmp_path):
     assert getattr(model.policy._predict, "rest_option", False)
 
 
-def test_a_bootstrapped_rest_option_run_trains_and_resumes_with_it(tmp_path):
+def test_a_bootstrapped_rest_option_run_trains_and_resumes_with_it(tmp_path, monkeypatch):
+    import agents.rest_option as rest_option
     from agents.evaluate import load_agent
     from tests.conftest import train_and_resume
 
+    installed = []
+
+    def install(model):
+        installed.append(model)
+        install_rest_targets(model)
+
+    monkeypatch.setattr(rest_option, "install_rest_targets", install)
     run = train_and_resume(tmp_path, "Jump-v0-pink-rest-bootstrap", "sac")
+    # agents.train installs the targets on the new model and again on the resumed one.
+    assert len(installed) == 2
+    assert all(m.policy.actor.action_log_prob.rest_targets for m in installed)
     model, cfg, _ = load_agent(run)
     assert cfg["hyperparams"]["rest_option"] == "bootstrap"
     assert getattr(model.policy._predict, "rest_option", False)
