@@ -17,15 +17,15 @@ from agents.rest_option import critic_values, install_rest_option, install_rest_
 CONFIG = "Jump-v0-pink-rest-option"
 
 
-def _sac():
-    from stable_baselines3 import SAC
+def _agent(algo: str = "sac"):
     from stable_baselines3.common.env_util import make_vec_env
 
     import envs  # noqa: F401
+    from agents.config import algo_class
     from agents.scoring import SaturatingAction
 
     venv = make_vec_env("Jump-v0", n_envs=1, wrapper_class=SaturatingAction)
-    return SAC("MlpPolicy", venv, seed=0, learning_starts=0)
+    return algo_class(algo)("MlpPolicy", venv, seed=0, learning_starts=0)
 
 
 class _Critic(th.nn.Module):
@@ -44,7 +44,7 @@ class _Critic(th.nn.Module):
 
 
 def test_the_policy_rests_exactly_where_its_critic_prefers_rest():
-    model = _sac()
+    model = _agent()
     obs = model.env.reset()
     actor_action = model.predict(obs, deterministic=True)[0]
     install_rest_option(model)
@@ -59,7 +59,7 @@ def test_the_policy_rests_exactly_where_its_critic_prefers_rest():
 
 
 def test_the_targets_rest_exactly_where_the_critic_prefers_rest():
-    model = _sac()
+    model = _agent()
     obs = th.as_tensor(model.env.reset(), dtype=th.float32).repeat(4, 1)
     install_rest_targets(model)
     log_prob_of = model.policy.actor.action_log_prob
@@ -76,11 +76,13 @@ def test_the_targets_rest_exactly_where_the_critic_prefers_rest():
     assert (actions > -1.0).all() and (log_prob != 0.0).all()
 
 
-def test_sb3_asks_for_next_actions_once_per_gradient_step_without_gradients(monkeypatch):
-    """What install_rest_targets relies on in SB3's train: one call under no_grad a step."""
+@pytest.mark.parametrize("algo", ["sac", "tqc"])
+def test_sb3_asks_for_next_actions_once_per_gradient_step_without_gradients(monkeypatch, algo):
+    """What install_rest_targets relies on in SB3's and sb3-contrib's train: one call under
+    no_grad a step."""
     import agents.rest_option as rest_option
 
-    model = _sac()
+    model = _agent(algo)
     model.learn(300)
     install_rest_targets(model)
     calls = []
