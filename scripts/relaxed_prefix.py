@@ -40,24 +40,15 @@ STEPS = (0, 5, 10, 20, 30, 40, 50)
 def after_prefix(run: Path, steps: list[int]) -> tuple[str, list[tuple[int, dict]]]:
     """The config name and, per prefix length, the episode's last info (or None)."""
     from agents.env_factory import evaluation_env
-    from agents.evaluate import agent_steps, load_agent
+    from agents.evaluate import load_agent
 
     model, cfg, vecnorm = load_agent(run)
     env = evaluation_env(cfg)
     relax = env.action_space.low.copy()
     rows = []
     for k in steps:
-        obs, info = env.reset(seed=0)
-        ended = False
-        for _ in range(k):
-            obs, _, term, trunc, info = env.step(relax)
-            ended = term or trunc
-            if ended:
-                break
-        if not ended:
-            for _, _, _, info in agent_steps(model, vecnorm, env, obs):  # noqa: B007 (the last)
-                pass
-        rows.append((k, None if ended else info))
+        _, seen, info = _episode(model, vecnorm, env, relax, k)
+        rows.append((k, None if seen is None else info))
     return cfg["config_name"], rows
 
 
@@ -74,23 +65,24 @@ def critic_value(model, obs, action) -> float:
         return float(critic_values(model.policy, obs_t, act_t)[0])
 
 
-def _episode(model, vecnorm, env, relax, k: int) -> tuple[list[float], np.ndarray | None]:
-    """Rewards of the episode with ``k`` relaxed steps first, then the policy; and the
-    normalised observation after the prefix (None if the prefix ends the episode)."""
+def _episode(model, vecnorm, env, relax, k: int) -> tuple[list[float], np.ndarray | None, dict]:
+    """The episode with ``k`` relaxed steps first, then the policy: its rewards, the
+    normalised observation after the prefix (None if the prefix ends the episode) and the
+    last info."""
     from agents.evaluate import agent_steps
 
-    obs, _ = env.reset(seed=0)
+    obs, info = env.reset(seed=0)
     rewards = []
     for _ in range(k):
-        obs, r, term, trunc, _ = env.step(relax)
+        obs, r, term, trunc, info = env.step(relax)
         rewards.append(float(r))
         if term or trunc:
-            return rewards, None
+            return rewards, None, info
     seen = None
-    for o, _, r, _ in agent_steps(model, vecnorm, env, obs):
+    for o, _, r, info in agent_steps(model, vecnorm, env, obs):  # noqa: B007 (the last info)
         seen = o if seen is None else seen
         rewards.append(r)
-    return rewards, seen
+    return rewards, seen, info
 
 
 def critic_rows(run: Path, steps: list[int]) -> tuple[str, list[tuple]]:
@@ -108,8 +100,8 @@ def critic_rows(run: Path, steps: list[int]) -> tuple[str, list[tuple]]:
     relax = env.action_space.low.copy()
     rows = []
     for k in steps:
-        own, seen = _episode(model, vecnorm, env, relax, k)
-        more, after = _episode(model, vecnorm, env, relax, k + 1)
+        own, seen, _ = _episode(model, vecnorm, env, relax, k)
+        more, after, _ = _episode(model, vecnorm, env, relax, k + 1)
         if seen is None or after is None:
             rows.append((k, None, None, None, None, None))
             continue
