@@ -200,6 +200,12 @@ Jump-v0-deep-rest-init:
   <<: *jump_rest
   env_kwargs: {posture: deep}
 
+# Exploration remedy, no reference used: the rest start with 30 ms control steps, as SAC's: its
+# worst seed switched four extensors on 0.02-0.1 s early, up to ten 10 ms decisions to undo.
+Jump-v0-rest-init-30ms:
+  <<: *jump_rest
+  env_kwargs: {control_dt: 0.03}  # the optimum held per 30 ms step keeps 99.3 %
+
 # Exploration remedy, no reference used: the rest start with pink rollout noise. Its worst seed
 # switched four extensors on 0.02-0.1 s early; delaying a switch by k steps takes k off-samples
 # in a row, all but never drawn white (docs/rl-exploration.md).
