@@ -164,17 +164,9 @@ Jump-v0-pink-rest-bootstrap: &jump_sac_rest_bootstrap
 
 # The above with one-step targets: its critic's value of resting after 0.21 s relaxed was 0.04
 # below its own one-step backup there, the 5-step returns carrying older policies' pushes.
-Jump-v0-pink-rest-bootstrap-1step: &jump_sac_1step
+Jump-v0-pink-rest-bootstrap-1step:
   <<: *jump_sac_rest_bootstrap
   n_steps: 1
-
-# The above with zoo's SAC networks (256, 256): after 14 relaxed steps its actor's push gave
-# 76 % where the optimum, pushing from there, gains (scripts/relaxed_prefix.py).
-Jump-v0-pink-rest-bootstrap-1step-wide:
-  <<: *jump_sac_1step
-  policy_kwargs:
-    net_arch: [256, 256]  # rl-baselines3-zoo's SAC default for MuJoCo tasks
-    optimizer_kwargs: {foreach: true}
 
 # The issue's whole off-policy budget: at 150k the rest stopped where the critic undervalued
 # resting in the sunk states it had rarely seen (0.03-0.06 m low, docs/rl-exploration.md).
