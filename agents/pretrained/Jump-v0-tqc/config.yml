@@ -1,8 +1,8 @@
-config_name: Jump-v0-pink
+config_name: Jump-v0-pink-rest-bootstrap-1step
 env_id: Jump-v0
 algo: tqc
-seed: 0
-timesteps: 150000
+seed: 2
+timesteps: 225000
 hyperparams:
   n_timesteps: 150000
   n_envs: 1
@@ -18,7 +18,7 @@ hyperparams:
   learning_starts: 5000
   ent_coef: auto_0.01
   top_quantiles_to_drop_per_net: 2
-  n_steps: 5
+  n_steps: 1
   normalize:
     norm_obs: true
     norm_reward: false
@@ -29,18 +29,22 @@ hyperparams:
     optimizer_kwargs:
       foreach: true
     use_sde: false
-  env_kwargs: {}
+  env_kwargs:
+    control_dt: 0.03
   base_env: Jump-v0
   time_feature: true
   replay_buffer_kwargs:
     handle_timeout_termination: false
-    n_steps: 5
-    gamma: 1.0
   pink_noise: true
+  passive_lead_in:
+    fraction: 0.5
+    max_time: 0.5
+  action_map: saturating
+  rest_option: bootstrap
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 295c05bf4f49eb7d9922f769a320ad2e785a2b64 (dirty)
-command: python -m agents.train --env Jump-v0-pink --algo tqc --seed 0 --timesteps
-  150000
+git_revision: 1d5635f9e3017c97fe714878542563e73e04360c
+command: python -m agents.train --env Jump-v0-pink-rest-bootstrap-1step --algo tqc
+  --seed 2 --timesteps 150000
