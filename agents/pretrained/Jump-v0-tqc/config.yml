@@ -2,7 +2,7 @@ config_name: Jump-v0-pink-rest-bootstrap-1step
 env_id: Jump-v0
 algo: tqc
 seed: 2
-timesteps: 225000
+timesteps: 300000
 hyperparams:
   n_timesteps: 150000
   n_envs: 1
