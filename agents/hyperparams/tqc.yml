@@ -44,7 +44,7 @@ Jump-v0: &jump_tqc
 
 # Exploration remedy, no reference used: SAC's best Jump-v0 config (sac.yml Jump-v0-pink) on
 # TQC: undiscounted, the remaining time observed, pink rollout noise (agents.pink_noise).
-Jump-v0-pink:
+Jump-v0-pink: &jump_tqc_pink
   <<: *jump_tqc
   base_env: Jump-v0
   gamma: 1.0              # under 0.99 the quick push is worth more than the optimum
@@ -57,13 +57,7 @@ Jump-v0-pink:
 # top quantiles curb the critic's overestimation: relaxed lead-ins under the saturating map,
 # 30 ms control steps, the rest option in the rollouts and the one-step targets.
 Jump-v0-pink-rest-bootstrap-1step:
-  <<: *jump_tqc
-  base_env: Jump-v0
-  gamma: 1.0              # as SAC's: under 0.99 the quick push is worth more than the optimum
-  time_feature: true      # with gamma 1 the time limit is part of the state
-  replay_buffer_kwargs: {handle_timeout_termination: false}  # truncations are terminals
-  ent_coef: auto_0.01     # as SAC's: from 1 it took ~70k steps to fall to its working ~1e-4
-  pink_noise: true
+  <<: *jump_tqc_pink
   passive_lead_in: {fraction: 0.5, max_time: 0.5}  # as SAC's: half the rollouts begin relaxed
   action_map: saturating  # rest at a <= -0.9, a finite mean for the squashed Gaussian
   env_kwargs: {control_dt: 0.03}  # the optimum held per 30 ms step keeps 99.3 %
