@@ -410,6 +410,22 @@ AnkleJump-v0-C-edge-pink:
   <<: *ankle_edge_pink
   env_kwargs: {model: C}
 
+# Exploration remedy, no reference used: the edge start with pink noise and GAE's trace spanning
+# the episode, as Jump-v0's lambda: 0.95's 20 steps < the optimum's ~0.7 s rise, drop and rebound.
+AnkleJump-v0-A-edge-pink-lambda: &ankle_edge_pink_lambda
+  <<: *ankle_edge_pink
+  gae_lambda: 0.995       # 1/(1-0.995) = 200 steps, the 2 s episode
+  n_timesteps: 2000000    # the issue's PPO budget: B's seeds still rose at 600k
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-edge-pink-lambda:
+  <<: *ankle_edge_pink_lambda
+  env_kwargs: {model: B}
+
+AnkleJump-v0-C-edge-pink-lambda:
+  <<: *ankle_edge_pink_lambda
+  env_kwargs: {model: C}
+
 # Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.
 # The entropy remedy's means ran past the action box, clipping 74-96 % of its samples
 # (scripts/action_saturation.py); squashed, a sample can never be clipped.

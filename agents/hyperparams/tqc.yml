@@ -58,6 +58,7 @@ Jump-v0-pink: &jump_tqc_pink
 # 30 ms control steps, the rest option in the rollouts and the one-step targets.
 Jump-v0-pink-rest-bootstrap-1step:
   <<: *jump_tqc_pink
+  n_timesteps: 300000     # the issue's off-policy budget: its seeds gained 4 points from 150k
   passive_lead_in: {fraction: 0.5, max_time: 0.5}  # as SAC's: half the rollouts begin relaxed
   action_map: saturating  # rest at a <= -0.9, a finite mean for the squashed Gaussian
   env_kwargs: {control_dt: 0.03}  # the optimum held per 30 ms step keeps 99.3 %
