@@ -206,6 +206,12 @@ Jump-v0-rest-init-30ms:
   <<: *jump_rest
   env_kwargs: {control_dt: 0.03}  # the optimum held per 30 ms step keeps 99.3 %
 
+# Larger batches, no reference used: the rest start with 8 envs, 2048 samples an update (zoo's
+# default): its one shallow seed of six settled by 650k steps on a gradient from 1024.
+Jump-v0-rest-init-8envs:
+  <<: *jump_rest
+  n_envs: 8
+
 # Exploration remedy, no reference used: the rest start with pink rollout noise. Its worst seed
 # switched four extensors on 0.02-0.1 s early; delaying a switch by k steps takes k off-samples
 # in a row, all but never drawn white (docs/rl-exploration.md).

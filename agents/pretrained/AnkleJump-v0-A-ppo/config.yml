@@ -1,18 +1,18 @@
-config_name: AnkleJump-v0-A-entropy
+config_name: AnkleJump-v0-A-edge-pink-lambda
 env_id: AnkleJump-v0
 algo: ppo
-seed: 1
-timesteps: 600000
+seed: 2
+timesteps: 2000000
 hyperparams:
   base_env: AnkleJump-v0
-  n_timesteps: 600000
+  n_timesteps: 2000000
   n_envs: 4
   vec_env: native
   policy: MlpPolicy
   n_steps: 512
   batch_size: 256
   gamma: 1.0
-  gae_lambda: 0.95
+  gae_lambda: 0.995
   n_epochs: 10
   ent_coef: 0.01
   learning_rate: 0.0003
@@ -26,10 +26,12 @@ hyperparams:
     log_std_init: 0.0
   env_kwargs:
     model: A
+  action_mean_init: -1.0
+  pink_noise: true
 run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 5bdb1947191dcd3d29faab1af33a8a950ffe5041 (dirty)
-command: python -m agents.train --env AnkleJump-v0-A-entropy --algo ppo --seed 1 --timesteps
-  600000
+git_revision: 7d320c69d6203e2028e3db3f1f8a02575b661c91 (dirty)
+command: python -m agents.train --env AnkleJump-v0-A-edge-pink-lambda --algo ppo --seed
+  2 --timesteps 2000000

@@ -1,18 +1,18 @@
-config_name: AnkleJump-v0-B-edge-pink
+config_name: AnkleJump-v0-B-edge-pink-lambda
 env_id: AnkleJump-v0
 algo: ppo
-seed: 4
-timesteps: 600000
+seed: 2
+timesteps: 2000000
 hyperparams:
   base_env: AnkleJump-v0
-  n_timesteps: 600000
+  n_timesteps: 2000000
   n_envs: 4
   vec_env: native
   policy: MlpPolicy
   n_steps: 512
   batch_size: 256
   gamma: 1.0
-  gae_lambda: 0.95
+  gae_lambda: 0.995
   n_epochs: 10
   ent_coef: 0.01
   learning_rate: 0.0003
@@ -32,6 +32,6 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 771cb1c646cef902f59649d8ef9fffd5204d94f4 (dirty)
-command: python -m agents.train --env AnkleJump-v0-B-edge-pink --algo ppo --seed 4
-  --timesteps 600000
+git_revision: 7d320c69d6203e2028e3db3f1f8a02575b661c91
+command: python -m agents.train --env AnkleJump-v0-B-edge-pink-lambda --algo ppo --seed
+  2 --timesteps 2000000
