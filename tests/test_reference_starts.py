@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import envs  # noqa: F401
+from agents.scoring import jump_reference_height
 from agents.wrappers import ReferenceStarts
 from optimal.reference import load_reference
 from tests.conftest import script
@@ -232,15 +233,15 @@ def test_graded_excitation_replays_a_policy_open_loop_to_its_height():
     mod = script("graded_excitation")
     tr = script("seed_diagnosis").policy_trace(ROOT / "agents/pretrained/Jump-v0-ppo")
     assert mod.open_loop_height(tr["u"], {}) == tr["info"]["jump_height"]  # the same env
-    u = tr["u"].copy()
-    u[:, 7] = np.round(u[:, 7])  # GMAX given as 0 or 1 at every step
-    heights = mod.rounded_heights(u, {})
+    u = tr["u"]
+    assert np.all((u[:, 7] == 0.0) | (u[:, 7] == 1.0))  # the shipped policy's GMAX is bang-bang
+    heights = mod.rounded_heights(u.copy(), {})
     assert len(heights) == 2 + 8
     assert heights["GMAX rounded"] == heights["as the policy"]  # rounding it changes nothing
-    # The shipped policy's graded HAMS carries height (docs/rl-exploration.md), and rounding
-    # every muscle loses more than rounding it alone.
-    assert heights["HAMS rounded"] < heights["as the policy"] - 3e-4
-    assert heights["all rounded"] < heights["HAMS rounded"]
+    # Its graded TA carries height, and rounded to 0 or 1 everywhere it is still a 10 ms
+    # bang-bang schedule above the shipped optimum (docs/rl-exploration.md).
+    assert heights["TA rounded"] < heights["as the policy"] - 1e-4
+    assert heights["all rounded"] > jump_reference_height("squat")
 
 
 def test_action_saturation_measures_the_spread_of_a_beta_policy(tmp_path):

@@ -1,11 +1,11 @@
-config_name: Jump-v0-rest-init
+config_name: Jump-v0-rest-init-8envs
 env_id: Jump-v0
 algo: ppo
-seed: 0
+seed: 1
 timesteps: 2000000
 hyperparams:
   n_timesteps: 2000000
-  n_envs: 4
+  n_envs: 8
   vec_env: native
   policy: MlpPolicy
   n_steps: 256
@@ -31,6 +31,6 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: b98cf734c641a058d8db05685733c4ff36c388af
-command: python -m agents.train --env Jump-v0-rest-init --algo ppo --seed 0 --timesteps
-  2000000
+git_revision: 7d320c69d6203e2028e3db3f1f8a02575b661c91 (dirty)
+command: python -m agents.train --env Jump-v0-rest-init-8envs --algo ppo --seed 1
+  --timesteps 2000000
