@@ -428,6 +428,10 @@ AnkleJump-v0-B-edge-pink-lambda:
   <<: *ankle_edge_pink_lambda
   env_kwargs: {model: B}
 
+AnkleJump-v0-C-edge-pink-lambda:
+  <<: *ankle_edge_pink_lambda
+  env_kwargs: {model: C}
+
 # Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.
 # The entropy remedy's means ran past the action box, clipping 74-96 % of its samples
 # (scripts/action_saturation.py); squashed, a sample can never be clipped.
