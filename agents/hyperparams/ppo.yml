@@ -417,7 +417,7 @@ AnkleJump-v0-C-edge-pink:
   env_kwargs: {model: C}
 
 # Exploration remedy, no reference used: the edge start with pink noise and GAE's trace spanning
-# the episode, as Jump-v0's lambda: 0.95's 20 steps < the optimum's ~0.7 s rise, drop and rebound.
+# the episode, as Jump-v0's lambda: 0.95's 20 steps < the optimum's rise, drop and rebound (A: 0.4 s).
 AnkleJump-v0-A-edge-pink-lambda: &ankle_edge_pink_lambda
   <<: *ankle_edge_pink
   gae_lambda: 0.995       # 1/(1-0.995) = 200 steps, the 2 s episode
