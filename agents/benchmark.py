@@ -243,6 +243,19 @@ def write_outputs(records: list[dict], out: Path) -> None:
     plot_learning_curves(records, out / "learning_curves.png")
 
 
+def height_cell(heights: np.ndarray, seeds: list[int]) -> str:
+    """The height column: mean +- std over the seeds, or over those that lifted off, naming
+    the seeds whose best model never did (their height is -inf, their fraction 0)."""
+    landed = np.isfinite(heights)
+    if landed.all():
+        return f"{heights.mean():.4f} +- {heights.std():.4f}"
+    grounded = ", ".join(str(s) for s, ok in zip(seeds, landed, strict=True) if not ok)
+    if not landed.any():
+        return f"no lift-off (seed {grounded})"
+    h = heights[landed]
+    return f"{h.mean():.4f} +- {h.std():.4f} (seed {grounded}: no lift-off)"
+
+
 def table(records: list[dict]) -> str:
     """Markdown table: one row per (algo, config), mean +- std over seeds."""
     groups: dict[tuple[str, str], list[dict]] = {}
@@ -266,7 +279,7 @@ def table(records: list[dict]) -> str:
         lines.append(
             f"| {algo} | {name} | {', '.join(str(r['seed']) for r in rs)} | "
             f"{', '.join(map(str, steps))} | {np.mean([r['wall_time_s'] for r in rs]) / 60:.1f}"
-            f" min | {h.mean():.4f} +- {h.std():.4f} | {f.mean():.1f} +- {f.std():.1f} | "
+            f" min | {height_cell(h, [r['seed'] for r in rs])} | {f.mean():.1f} +- {f.std():.1f} | "
             f"{' / '.join(f'{x:.1f}' for x in f)} | {worst_s} | {rs[0]['machine']} |"
         )
     lines.append("")

@@ -290,6 +290,18 @@ def test_a_rerun_of_a_seed_replaces_its_benchmark_record():
     assert len(replace_record(new, rec("RodJump-v0", 0, "d"))) == 3  # re-recording a run
 
 
+def test_the_table_names_a_seed_that_never_lifts_off():
+    # A best model that never leaves the ground scores -inf m (fraction 0): the height column
+    # averages the seeds that jumped and names the one that did not, instead of -inf +- nan.
+    from agents.benchmark import height_cell
+
+    assert height_cell(np.array([0.1, 0.3]), [0, 1]) == "0.2000 +- 0.1000"
+    assert height_cell(np.array([0.1, -np.inf, 0.3]), [0, 1, 2]) == (
+        "0.2000 +- 0.1000 (seed 1: no lift-off)"
+    )
+    assert height_cell(np.array([-np.inf]), [4]) == "no lift-off (seed 4)"
+
+
 def test_a_sweep_started_again_skips_only_finished_recorded_runs(tmp_path):
     from agents.benchmark import recorded
 

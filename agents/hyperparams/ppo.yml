@@ -432,6 +432,17 @@ AnkleJump-v0-C-edge-pink-lambda:
   <<: *ankle_edge_pink_lambda
   env_kwargs: {model: C}
 
+# Larger batches, no reference used: the above with 8 envs, 4096 samples an update, as Jump-v0's
+# 8 envs settled its shallow seed; B's lambda seed 2 collapsed after its best model at 830k.
+AnkleJump-v0-A-edge-pink-lambda-8envs: &ankle_edge_pink_lambda_8envs
+  <<: *ankle_edge_pink_lambda
+  n_envs: 8
+  env_kwargs: {model: A}
+
+AnkleJump-v0-B-edge-pink-lambda-8envs:
+  <<: *ankle_edge_pink_lambda_8envs
+  env_kwargs: {model: B}
+
 # Exploration remedy, no reference used: the shipped config with a tanh-squashed gSDE policy.
 # The entropy remedy's means ran past the action box, clipping 74-96 % of its samples
 # (scripts/action_saturation.py); squashed, a sample can never be clipped.

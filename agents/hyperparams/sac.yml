@@ -164,9 +164,20 @@ Jump-v0-pink-rest-bootstrap: &jump_sac_rest_bootstrap
 
 # The above with one-step targets: its critic's value of resting after 0.21 s relaxed was 0.04
 # below its own one-step backup there, the 5-step returns carrying older policies' pushes.
-Jump-v0-pink-rest-bootstrap-1step:
+Jump-v0-pink-rest-bootstrap-1step: &jump_sac_rest_bootstrap_1step
   <<: *jump_sac_rest_bootstrap
   n_steps: 1
+
+# The issue's other postures, with the best SAC config above. Relaxed, the jumper collapses at
+# 0.86 s (preferred) and 0.84 s (deep), past the lead-ins' 0.5 s; the postures' optima held per
+# 30 ms keep 98.7 and 99.6 % (python -m optimal.env_replay --posture P --control-dt 0.03).
+Jump-v0-preferred-pink-rest-bootstrap-1step:
+  <<: *jump_sac_rest_bootstrap_1step
+  env_kwargs: {control_dt: 0.03, posture: preferred}
+
+Jump-v0-deep-pink-rest-bootstrap-1step:
+  <<: *jump_sac_rest_bootstrap_1step
+  env_kwargs: {control_dt: 0.03, posture: deep}
 
 # The issue's whole off-policy budget: at 150k the rest stopped where the critic undervalued
 # resting in the sunk states it had rarely seen (0.03-0.06 m low, docs/rl-exploration.md).
