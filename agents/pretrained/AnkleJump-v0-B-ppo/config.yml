@@ -1,12 +1,12 @@
-config_name: AnkleJump-v0-B-edge-pink-lambda
+config_name: AnkleJump-v0-B-edge-pink-lambda-8envs
 env_id: AnkleJump-v0
 algo: ppo
-seed: 2
+seed: 0
 timesteps: 2000000
 hyperparams:
   base_env: AnkleJump-v0
   n_timesteps: 2000000
-  n_envs: 4
+  n_envs: 8
   vec_env: native
   policy: MlpPolicy
   n_steps: 512
@@ -32,6 +32,6 @@ run:
   eval_freq: 10000
   eval_episodes: 5
   save_freq: 10000
-git_revision: 7d320c69d6203e2028e3db3f1f8a02575b661c91
-command: python -m agents.train --env AnkleJump-v0-B-edge-pink-lambda --algo ppo --seed
-  2 --timesteps 2000000
+git_revision: a35610d4719a872809a5f5e73e201f482d2084c5 (dirty)
+command: python -m agents.train --env AnkleJump-v0-B-edge-pink-lambda-8envs --algo
+  ppo --seed 0 --timesteps 2000000
