@@ -117,3 +117,33 @@ def test_a_lead_in_run_trains_and_resumes(tmp_path):
     from tests.conftest import train_and_resume
 
     train_and_resume(tmp_path, CONFIG, "sac")
+
+
+@pytest.mark.parametrize(
+    "config, collapse_s",
+    [
+        ("Jump-v0-pink-rest-bootstrap-1step", 0.89),
+        ("Jump-v0-preferred-pink-rest-bootstrap-1step", 0.86),
+        ("Jump-v0-deep-pink-rest-bootstrap-1step", 0.84),
+    ],
+)
+def test_relaxed_from_each_configs_posture_the_jumper_collapses_after_its_longest_lead_in(
+    config, collapse_s
+):
+    # A lead-in is a relaxed start, not a collapse: each config's bound (0.5 s) stops short of
+    # where the jumper, relaxed from its posture, collapses.
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    cfg = load_config("sac", config)
+    kwargs = {k: v for k, v in cfg["env_kwargs"].items() if k != "control_dt"}
+    env = gym.make("Jump-v0", **kwargs)  # 10 ms steps: the collapse time to 0.01 s
+    env.reset(seed=0)
+    steps, info = 0, {}
+    while info.get("end") is None:
+        *_, info = env.step(np.zeros(8, dtype=np.float32))
+        steps += 1
+    assert info["end"] == "collapse"
+    assert steps * 0.01 == pytest.approx(collapse_s, abs=1e-9)
+    assert cfg["passive_lead_in"]["max_time"] < collapse_s - 0.3

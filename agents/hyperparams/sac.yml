@@ -169,8 +169,9 @@ Jump-v0-pink-rest-bootstrap-1step: &jump_sac_rest_bootstrap_1step
   n_steps: 1
 
 # The issue's other postures, with the best SAC config above. Relaxed, the jumper collapses at
-# 0.86 s (preferred) and 0.84 s (deep), past the lead-ins' 0.5 s; the postures' optima held per
-# 30 ms keep 98.7 and 99.6 % (python -m optimal.env_replay --posture P --control-dt 0.03).
+# 0.86 s (preferred) and 0.84 s (deep), past the lead-ins' 0.5 s (tests/test_passive_lead_in.py);
+# their optima held per 30 ms keep 98.7 and 99.6 %
+# (python -m optimal.env_replay --posture P --control-dt 0.03).
 Jump-v0-preferred-pink-rest-bootstrap-1step:
   <<: *jump_sac_rest_bootstrap_1step
   env_kwargs: {control_dt: 0.03, posture: preferred}
